@@ -1,0 +1,12 @@
+//! georay's criterion benches: one binary sharing one GPU device, one module per area.
+
+mod project_points;
+
+use criterion::{criterion_group, criterion_main};
+
+criterion_group! {
+    name = benches;
+    config = criterion::Criterion::default().sample_size(10).warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(4));
+    targets = project_points::bench
+}
+criterion_main!(benches);

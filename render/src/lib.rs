@@ -1,0 +1,1 @@
+//! Off-screen wgpu renderer for georay (point clouds, image overlays); knows only plain matrices.

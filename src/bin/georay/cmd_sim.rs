@@ -1,0 +1,94 @@
+//! `georay sim`: write a synthetic mobile-mapping dataset with exact ground truth.
+
+use std::path::PathBuf;
+
+use georay::sim::{generate, SceneKind, SimConfig};
+
+/// Arguments of `georay sim`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// World to build.
+    #[arg(long, value_enum, default_value = "corridor")]
+    scene: SceneKind,
+    /// Corridor or field length, metres.
+    #[arg(long, default_value_t = 120.0)]
+    length_m: f64,
+    /// Output folder (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Seed of the layout and of every noise source.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Camera image width and height, pixels.
+    #[arg(long, num_args = 2, default_values_t = [640, 400])]
+    image_size_px: Vec<u32>,
+    /// Add an HDL-32E beside the VLP-16 (corridor).
+    #[arg(long)]
+    two_lidars: bool,
+    /// LiDAR range noise, 1 sigma, metres.
+    #[arg(long, default_value_t = 0.0)]
+    lidar_noise_m: f64,
+    /// GNSS/INS position error random walk, m/sqrt(s).
+    #[arg(long, default_value_t = 0.0)]
+    gnss_walk_m: f64,
+    /// Boresight error (yaw) put into the delivered calibration of the first camera, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    boresight_error_deg: f64,
+    /// Turn IMU noise off.
+    #[arg(long)]
+    no_imu_noise: bool,
+    /// Do not write the KITTI-format scan sequence.
+    #[arg(long)]
+    no_kitti: bool,
+    /// Days after planting (plots).
+    #[arg(long, default_value_t = 30.0)]
+    days_after_planting: f64,
+    /// Print a JSON summary.
+    #[arg(long)]
+    json: bool,
+}
+
+impl Args {
+    fn config(&self) -> anyhow::Result<SimConfig> {
+        anyhow::ensure!(self.length_m.is_finite() && self.length_m >= 20.0, "--length-m must be at least 20 m");
+        anyhow::ensure!(
+            self.image_size_px.iter().all(|&s| (16..=8192).contains(&s)),
+            "--image-size-px must be 16..8192"
+        );
+        Ok(SimConfig {
+            scene: self.scene,
+            length_m: self.length_m,
+            seed: self.seed,
+            image_size_px: [self.image_size_px[0], self.image_size_px[1]],
+            two_lidars: self.two_lidars,
+            lidar_range_sigma_m: self.lidar_noise_m,
+            gnss_position_walk_m_per_sqrt_s: self.gnss_walk_m,
+            camera_boresight_error_deg: self.boresight_error_deg,
+            imu_noise: !self.no_imu_noise,
+            kitti_sequence: !self.no_kitti,
+            days_after_planting: self.days_after_planting,
+            ..SimConfig::default()
+        })
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let cfg = args.config()?;
+    let bar = crate::progress::spinner(!args.json);
+    let summary = generate(&cfg, &args.out, &mut |msg| bar.set_message(msg.to_string()))?;
+    bar.finish_and_clear();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "wrote {} LiDAR points, {} images, {} KITTI scans ({:.1} s of drive) to {}\nproject: {}",
+            summary.lidar_points,
+            summary.images,
+            summary.kitti_scans,
+            summary.duration_s,
+            summary.out_dir.display(),
+            summary.project.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,53 @@
+//! The `georay` command line: inspect files, report the GPU, run the synthetic demo.
+
+mod cmd_demo;
+mod cmd_gpu_info;
+mod cmd_inspect;
+mod cmd_sim;
+mod progress;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Fuse LiDAR point clouds, camera images and GNSS/INS trajectories from mobile mapping systems.
+#[derive(Parser)]
+#[command(name = "georay", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate a small corridor, then run every capability on it (start here).
+    Demo(cmd_demo::Args),
+    /// Write a synthetic mobile-mapping dataset (corridor or plots) with exact ground truth.
+    Sim(cmd_sim::Args),
+    /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
+    /// trajectories, KITTI calib, images, EXR, project TOML.
+    Inspect(cmd_inspect::Args),
+    /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
+    GpuInfo(cmd_gpu_info::Args),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo(args) => cmd_demo::run(args),
+        Command::Sim(args) => cmd_sim::run(args),
+        Command::Inspect(args) => cmd_inspect::run(args),
+        Command::GpuInfo(args) => cmd_gpu_info::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,3 @@
+//! The CPU twin of each kernel: same name, same inputs and outputs, same f32 arithmetic, rayon-parallel.
+
+pub mod project_points;

@@ -1,0 +1,15 @@
+//! Poses, rotation conventions, sensor mounting (lever arm + boresight) and local origins, all f64.
+
+pub mod geodesy;
+mod local_origin;
+mod mounting;
+mod pose;
+mod rotation;
+
+pub use local_origin::LocalOrigin;
+pub use mounting::Mounting;
+pub use pose::Pose;
+pub use rotation::{
+    enu_from_ned, quat_from_opk_rad, quat_from_roll_pitch_heading_rad, roll_pitch_heading_rad_from_quat,
+    CAMERA_CV_FROM_PHOTOGRAMMETRIC,
+};

@@ -1,0 +1,50 @@
+//! Buffer helpers: sentinel-filled storage outputs and blocking readback.
+
+use wgpu::util::DeviceExt;
+
+use crate::{Error, Result};
+
+/// Byte every output buffer is pre-filled with, so "not written" (u32::MAX, f32 NaN) differs from 0.
+pub const SENTINEL_BYTE: u8 = 0xFF;
+
+/// A storage buffer of `size_bytes` filled with [`SENTINEL_BYTE`], usable as a copy source.
+pub fn storage_buffer_with_sentinel(device: &wgpu::Device, label: &str, size_bytes: u64) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: &vec![SENTINEL_BYTE; size_bytes as usize],
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+    })
+}
+
+/// Copy `size_bytes` of `source` into a staging buffer, wait, and return the bytes.
+pub fn read_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    source: &wgpu::Buffer,
+    size_bytes: u64,
+) -> Result<Vec<u8>> {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: size_bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    encoder.copy_buffer_to_buffer(source, 0, &staging, 0, size_bytes);
+    queue.submit([encoder.finish()]);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let _ = sender.send(r);
+    });
+    device
+        .poll(wgpu::PollType::Wait { submission_index: None, timeout: None })
+        .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+    receiver
+        .recv()
+        .map_err(|e| Error::Gpu(format!("map callback lost: {e}")))?
+        .map_err(|e| Error::Gpu(format!("map_async: {e}")))?;
+    let bytes =
+        staging.slice(..).get_mapped_range().map_err(|e| Error::Gpu(format!("get_mapped_range: {e}")))?.to_vec();
+    staging.unmap();
+    Ok(bytes)
+}

@@ -1,0 +1,9 @@
+//! The shader table: every compute WGSL file, embedded at build time, by kernel name.
+
+/// (kernel name = file stem = entry point, WGSL source).
+pub const SHADERS: &[(&str, &str)] = &[("project_points", include_str!("../../shaders/project_points.wgsl"))];
+
+/// The WGSL source of a kernel by name.
+pub fn shader_source(name: &str) -> Option<&'static str> {
+    SHADERS.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}

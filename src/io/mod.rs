@@ -1,0 +1,180 @@
+//! Point cloud, image and raster file formats: LAS/LAZ, PLY, PCD, KITTI .bin, images, EXR.
+
+mod atomic;
+mod chunk;
+mod extra_bytes;
+mod kitti;
+mod las_check;
+mod las_encode;
+mod las_read;
+mod las_write;
+mod pcd;
+mod ply;
+mod raster;
+
+use std::path::{Path, PathBuf};
+
+pub use atomic::{write_atomically, AtomicFile};
+pub use chunk::{ExtraField, ExtraValues, FieldSet, PointChunk};
+pub use extra_bytes::ExtraBytesDescriptor;
+pub use kitti::{read_kitti_bin, write_kitti_bin, KITTI_RECORD_BYTES, REFLECTANCE};
+pub use las_check::SUPPORTED_POINT_FORMATS;
+pub use las_read::{GpsTimeType, LasInfo, LasReader, VlrInfo};
+pub use las_write::{ExtraFieldSpec, ExtraType, LasWriteOptions, LasWriter};
+pub use pcd::{read_pcd, read_pcd_meta};
+pub use ply::{read_ply, write_ply, PlyEncoding};
+pub use raster::{
+    read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,
+};
+
+use crate::{Error, Result};
+
+/// Default chunk size for streaming readers, in points.
+pub const DEFAULT_CHUNK_POINTS: usize = 1 << 20;
+
+/// Point cloud file formats, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PointFormat {
+    Las,
+    Laz,
+    Ply,
+    Pcd,
+    KittiBin,
+}
+
+impl PointFormat {
+    /// The format of `path` by its (case-insensitive) extension, if a point cloud one.
+    pub fn from_path(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "las" => Self::Las,
+            "laz" => Self::Laz,
+            "ply" => Self::Ply,
+            "pcd" => Self::Pcd,
+            "bin" => Self::KittiBin,
+            _ => return None,
+        })
+    }
+}
+
+/// A streaming point reader over any supported format. LAS/LAZ stream in bounded chunks; PLY, PCD
+/// and KITTI .bin (per-scan files) are read whole at open, then handed out in chunks.
+#[derive(Debug)]
+pub struct PointReader {
+    path: PathBuf,
+    format: PointFormat,
+    inner: Inner,
+}
+
+#[derive(Debug)]
+enum Inner {
+    Las(Box<LasReader>),
+    Memory { chunk: PointChunk, next: usize, non_finite_skipped: u64 },
+}
+
+impl PointReader {
+    /// Reads the next at most `max_points` points (at least one per call); None at the end.
+    pub fn next_chunk(&mut self, max_points: usize) -> Result<Option<PointChunk>> {
+        match &mut self.inner {
+            Inner::Las(r) => r.next_chunk(max_points),
+            Inner::Memory { chunk, next, .. } => Ok(take_range(chunk, next, max_points.max(1))),
+        }
+    }
+
+    /// Total number of points in the file.
+    pub fn point_count(&self) -> u64 {
+        match &self.inner {
+            Inner::Las(r) => r.info().point_count,
+            Inner::Memory { chunk, .. } => chunk.len() as u64,
+        }
+    }
+
+    /// Standard fields the file has.
+    pub fn fields(&self) -> FieldSet {
+        match &self.inner {
+            Inner::Las(r) => r.info().fields(),
+            Inner::Memory { chunk, .. } => chunk.fields(),
+        }
+    }
+
+    /// Names of the extra fields the file has.
+    pub fn extra_field_names(&self) -> Vec<String> {
+        match &self.inner {
+            Inner::Las(r) => r.info().extra_bytes.iter().map(|d| d.name.clone()).collect(),
+            Inner::Memory { chunk, .. } => chunk.extra.iter().map(|f| f.name.clone()).collect(),
+        }
+    }
+
+    /// LAS/LAZ header facts; None for other formats.
+    pub fn las_info(&self) -> Option<&LasInfo> {
+        match &self.inner {
+            Inner::Las(r) => Some(r.info()),
+            Inner::Memory { .. } => None,
+        }
+    }
+
+    /// Points skipped at read because a coordinate was NaN or infinite (PLY, PCD, KITTI; LAS
+    /// coordinates are integers and cannot be).
+    pub fn non_finite_skipped(&self) -> u64 {
+        match &self.inner {
+            Inner::Las(_) => 0,
+            Inner::Memory { non_finite_skipped, .. } => *non_finite_skipped,
+        }
+    }
+
+    /// The file's format.
+    pub fn format(&self) -> PointFormat {
+        self.format
+    }
+
+    /// The file read.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Reads every remaining point into one chunk (for per-scan files; LAS corridors should stream).
+    pub fn read_all(&mut self) -> Result<PointChunk> {
+        let mut all = PointChunk::default();
+        while let Some(c) = self.next_chunk(DEFAULT_CHUNK_POINTS)? {
+            let first = all.len() as u64;
+            all.append(c).map_err(|m| Error::format(&self.path, Some(first), m))?;
+        }
+        Ok(all)
+    }
+}
+
+/// Opens a point cloud, choosing the reader by extension (.las .laz .ply .pcd .bin).
+pub fn open_point_cloud(path: &Path) -> Result<PointReader> {
+    let format = PointFormat::from_path(path).ok_or_else(|| Error::Unsupported {
+        path: path.to_path_buf(),
+        message: "point cloud extension (expected .las, .laz, .ply, .pcd or .bin)".into(),
+    })?;
+    let inner = match format {
+        PointFormat::Las | PointFormat::Laz => Inner::Las(Box::new(LasReader::open(path)?)),
+        PointFormat::Ply => memory(read_ply(path)?),
+        PointFormat::Pcd => memory(read_pcd(path)?),
+        PointFormat::KittiBin => memory(read_kitti_bin(path)?),
+    };
+    Ok(PointReader { path: path.to_path_buf(), format, inner })
+}
+
+fn memory((chunk, non_finite_skipped): (PointChunk, u64)) -> Inner {
+    Inner::Memory { chunk, next: 0, non_finite_skipped }
+}
+
+/// Reads a whole point cloud file into one chunk.
+pub fn read_point_cloud(path: &Path) -> Result<PointChunk> {
+    open_point_cloud(path)?.read_all()
+}
+
+fn take_range(chunk: &PointChunk, next: &mut usize, max: usize) -> Option<PointChunk> {
+    let (a, b) = (*next, (*next + max).min(chunk.len()));
+    if a >= b {
+        return None;
+    }
+    *next = b;
+    if a == 0 && b == chunk.len() {
+        return Some(chunk.clone());
+    }
+    Some(chunk.slice(a..b))
+}

@@ -1,0 +1,292 @@
+//! PLY (ascii and binary) vertex read and write through ply-rs-bw.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use glam::DVec3;
+use ply_rs_bw::parser::{Parser, Reader};
+use ply_rs_bw::ply::{
+    Addable, DefaultElement, ElementDef, Encoding, Header, Ply, Property, PropertyDef, PropertyType, ScalarType,
+};
+
+use super::chunk::{ExtraField, ExtraValues, PointChunk};
+use super::write_atomically;
+use crate::{Error, Result};
+
+/// PLY payload encodings georay writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PlyEncoding {
+    Ascii,
+    #[default]
+    BinaryLittleEndian,
+}
+
+fn scalar_size(t: &ScalarType) -> usize {
+    match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    }
+}
+
+/// Checks that the elements up to and including `vertex` fit in `payload_len` bytes.
+fn check_sizes(path: &Path, header: &Header, payload_len: usize) -> Result<()> {
+    let mut needed: u128 = 0;
+    for (name, el) in &header.elements {
+        let mut record: u128 = 0;
+        for p in el.properties.values() {
+            match &p.data_type {
+                PropertyType::Scalar(t) => record += scalar_size(t) as u128,
+                PropertyType::List(..) => {
+                    return Err(Error::Unsupported {
+                        path: path.into(),
+                        message: format!("PLY list property {:?} in element {name:?} before/at the vertices", p.name),
+                    })
+                }
+            }
+        }
+        if header.encoding == Encoding::Ascii {
+            record = 2 * el.properties.len() as u128; // at least one digit and one separator each
+        }
+        needed += record * el.count as u128;
+        if name == "vertex" {
+            break;
+        }
+    }
+    if needed > payload_len as u128 {
+        return Err(Error::format(
+            path,
+            None,
+            format!(
+                "PLY header promises at least {needed} bytes of elements, the file has {payload_len} after the header"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn as_f64(p: &Property) -> Option<f64> {
+    Some(match *p {
+        Property::Char(v) => f64::from(v),
+        Property::UChar(v) => f64::from(v),
+        Property::Short(v) => f64::from(v),
+        Property::UShort(v) => f64::from(v),
+        Property::Int(v) => f64::from(v),
+        Property::UInt(v) => f64::from(v),
+        Property::Float(v) => f64::from(v),
+        Property::Double(v) => v,
+        _ => return None,
+    })
+}
+
+fn empty_column(t: &ScalarType, n: usize) -> ExtraValues {
+    match t {
+        ScalarType::Char => ExtraValues::I8(Vec::with_capacity(n)),
+        ScalarType::UChar => ExtraValues::U8(Vec::with_capacity(n)),
+        ScalarType::Short => ExtraValues::I16(Vec::with_capacity(n)),
+        ScalarType::UShort => ExtraValues::U16(Vec::with_capacity(n)),
+        ScalarType::Int => ExtraValues::I32(Vec::with_capacity(n)),
+        ScalarType::UInt => ExtraValues::U32(Vec::with_capacity(n)),
+        ScalarType::Float => ExtraValues::F32(Vec::with_capacity(n)),
+        ScalarType::Double => ExtraValues::F64(Vec::with_capacity(n)),
+    }
+}
+
+fn push_property(col: &mut ExtraValues, p: &Property) -> bool {
+    match (col, p) {
+        (ExtraValues::I8(c), Property::Char(v)) => c.push(*v),
+        (ExtraValues::U8(c), Property::UChar(v)) => c.push(*v),
+        (ExtraValues::I16(c), Property::Short(v)) => c.push(*v),
+        (ExtraValues::U16(c), Property::UShort(v)) => c.push(*v),
+        (ExtraValues::I32(c), Property::Int(v)) => c.push(*v),
+        (ExtraValues::U32(c), Property::UInt(v)) => c.push(*v),
+        (ExtraValues::F32(c), Property::Float(v)) => c.push(*v),
+        (ExtraValues::F64(c), Property::Double(v)) => c.push(*v),
+        _ => return false,
+    }
+    true
+}
+
+/// Reads the vertices of a PLY file. Vertices with a non-finite coordinate are skipped; the
+/// second value is how many were.
+pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let parser = Parser::<DefaultElement>::new();
+    let mut reader = Reader::new(Cursor::new(bytes.as_slice()));
+    let header = parser.read_header(&mut reader).map_err(|e| Error::format(path, None, format!("PLY header: {e}")))?;
+    let payload_at = reader.get_ref().position() as usize;
+    check_sizes(path, &header, bytes.len().saturating_sub(payload_at))?;
+    let vertex_def =
+        header.elements.get("vertex").ok_or_else(|| Error::format(path, None, "PLY has no 'vertex' element"))?.clone();
+    for axis in ["x", "y", "z"] {
+        if !vertex_def.properties.contains_key(axis) {
+            return Err(Error::format(path, None, format!("PLY vertex element lacks property {axis:?}")));
+        }
+    }
+    let mut vertices = Vec::new();
+    for (name, el) in &header.elements {
+        let read = parser
+            .read_payload_for_element(&mut reader, el, &header)
+            .map_err(|e| Error::format(path, None, format!("PLY element {name:?}: {e}")))?;
+        if name == "vertex" {
+            vertices = read;
+            break;
+        }
+    }
+    let n = vertices.len();
+    let scalar = |name: &str| match vertex_def.properties.get(name).map(|p| &p.data_type) {
+        Some(PropertyType::Scalar(t)) => Some(t.clone()),
+        _ => None,
+    };
+    let int_intensity = matches!(scalar("intensity"), Some(ScalarType::UShort | ScalarType::UChar));
+    let has_rgb = ["red", "green", "blue"].iter().all(|c| scalar(c).is_some());
+    let rgb_scale: u16 = if scalar("red") == Some(ScalarType::UChar) { 257 } else { 1 };
+    let special = |name: &str| {
+        matches!(name, "x" | "y" | "z")
+            || (int_intensity && name == "intensity")
+            || (has_rgb && matches!(name, "red" | "green" | "blue"))
+    };
+    let mut extra: Vec<ExtraField> = vertex_def
+        .properties
+        .values()
+        .filter(|p| !special(&p.name))
+        .filter_map(|p| match &p.data_type {
+            PropertyType::Scalar(t) => Some(ExtraField::new(p.name.clone(), empty_column(t, n))),
+            PropertyType::List(..) => None,
+        })
+        .collect();
+    let mut chunk = PointChunk {
+        positions_m: Vec::with_capacity(n),
+        intensity: int_intensity.then(|| Vec::with_capacity(n)),
+        rgb_u16: has_rgb.then(|| Vec::with_capacity(n)),
+        ..PointChunk::default()
+    };
+    let mut skipped = 0u64;
+    for (i, v) in vertices.iter().enumerate() {
+        let get = |k: &str| v.get(k).and_then(as_f64);
+        let (Some(x), Some(y), Some(z)) = (get("x"), get("y"), get("z")) else {
+            return Err(Error::format(path, Some(i as u64), "vertex coordinates must be scalars"));
+        };
+        let p = DVec3::new(x, y, z);
+        if !p.is_finite() {
+            skipped += 1;
+            continue;
+        }
+        chunk.positions_m.push(p);
+        if let Some(col) = chunk.intensity.as_mut() {
+            col.push(get("intensity").unwrap_or(0.0) as u16);
+        }
+        if let Some(col) = chunk.rgb_u16.as_mut() {
+            let c = |k: &str| (get(k).unwrap_or(0.0) as u16).saturating_mul(rgb_scale);
+            col.push([c("red"), c("green"), c("blue")]);
+        }
+        for f in &mut extra {
+            let ok = v.get(&f.name).is_some_and(|p| push_property(&mut f.values, p));
+            if !ok {
+                return Err(Error::format(
+                    path,
+                    Some(i as u64),
+                    format!("vertex property {:?} has an unexpected type", f.name),
+                ));
+            }
+        }
+    }
+    if skipped > 0 {
+        tracing::warn!("{}: skipped {skipped} vertices with non-finite coordinates", path.display());
+    }
+    chunk.extra = extra;
+    Ok((chunk, skipped))
+}
+
+fn extra_property(values: &ExtraValues, i: usize) -> (ScalarType, Property) {
+    match values {
+        ExtraValues::U8(v) => (ScalarType::UChar, Property::UChar(v[i])),
+        ExtraValues::I8(v) => (ScalarType::Char, Property::Char(v[i])),
+        ExtraValues::U16(v) => (ScalarType::UShort, Property::UShort(v[i])),
+        ExtraValues::I16(v) => (ScalarType::Short, Property::Short(v[i])),
+        ExtraValues::U32(v) => (ScalarType::UInt, Property::UInt(v[i])),
+        ExtraValues::I32(v) => (ScalarType::Int, Property::Int(v[i])),
+        ExtraValues::F32(v) => (ScalarType::Float, Property::Float(v[i])),
+        ExtraValues::F64(v) => (ScalarType::Double, Property::Double(v[i])),
+        ExtraValues::U64(v) => (ScalarType::Double, Property::Double(v[i] as f64)),
+        ExtraValues::I64(v) => (ScalarType::Double, Property::Double(v[i] as f64)),
+    }
+}
+
+/// Writes `chunk` as PLY vertices (x y z double, ushort intensity, uchar red green blue = rgb/257,
+/// extra fields with their types; 64-bit integers become double), atomically. ASCII PLY cannot
+/// hold NaN or infinity (readers reject them), so non-finite coordinates are an error there.
+pub fn write_ply(path: &Path, chunk: &PointChunk, encoding: PlyEncoding) -> Result<()> {
+    chunk.check_lengths().map_err(Error::InvalidInput)?;
+    if encoding == PlyEncoding::Ascii {
+        if let Some(i) = chunk.positions_m.iter().position(|p| !p.is_finite()) {
+            return Err(Error::format(path, Some(i as u64), "ASCII PLY cannot hold a non-finite coordinate"));
+        }
+    }
+    let mut ply = Ply::<DefaultElement>::new();
+    ply.header.encoding = match encoding {
+        PlyEncoding::Ascii => Encoding::Ascii,
+        PlyEncoding::BinaryLittleEndian => Encoding::BinaryLittleEndian,
+    };
+    ply.header.comments.push("written by georay".into());
+    let mut def = ElementDef::new("vertex".into());
+    let mut add =
+        |name: &str, t: ScalarType| def.properties.add(PropertyDef::new(name.into(), PropertyType::Scalar(t)));
+    for axis in ["x", "y", "z"] {
+        add(axis, ScalarType::Double);
+    }
+    if chunk.intensity.is_some() {
+        add("intensity", ScalarType::UShort);
+    }
+    if chunk.rgb_u16.is_some() {
+        for c in ["red", "green", "blue"] {
+            add(c, ScalarType::UChar);
+        }
+    }
+    for f in &chunk.extra {
+        if !f.values.is_empty() || chunk.is_empty() {
+            add(&f.name, extra_property_type(&f.values));
+        }
+    }
+    ply.header.elements.add(def);
+    let mut vertices = Vec::with_capacity(chunk.len());
+    for (i, p) in chunk.positions_m.iter().enumerate() {
+        let mut v = DefaultElement::new();
+        v.insert("x".into(), Property::Double(p.x));
+        v.insert("y".into(), Property::Double(p.y));
+        v.insert("z".into(), Property::Double(p.z));
+        if let Some(c) = &chunk.intensity {
+            v.insert("intensity".into(), Property::UShort(c[i]));
+        }
+        if let Some(c) = &chunk.rgb_u16 {
+            for (k, name) in ["red", "green", "blue"].into_iter().enumerate() {
+                v.insert(name.into(), Property::UChar(((u32::from(c[i][k]) + 128) / 257) as u8));
+            }
+        }
+        for f in &chunk.extra {
+            v.insert(f.name.clone(), extra_property(&f.values, i).1);
+        }
+        vertices.push(v);
+    }
+    ply.payload.insert("vertex".into(), vertices);
+    write_atomically(path, |out| {
+        ply_rs_bw::writer::Writer::new()
+            .write_ply(out, &mut ply)
+            .map(|_| ())
+            .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))
+    })
+}
+
+fn extra_property_type(values: &ExtraValues) -> ScalarType {
+    match values {
+        ExtraValues::U8(_) => ScalarType::UChar,
+        ExtraValues::I8(_) => ScalarType::Char,
+        ExtraValues::U16(_) => ScalarType::UShort,
+        ExtraValues::I16(_) => ScalarType::Short,
+        ExtraValues::U32(_) => ScalarType::UInt,
+        ExtraValues::I32(_) => ScalarType::Int,
+        ExtraValues::F32(_) => ScalarType::Float,
+        _ => ScalarType::Double,
+    }
+}

@@ -1,0 +1,3 @@
+//! One module per WGSL entry point: a pipeline struct with `new(&GpuContext)` and `dispatch`.
+
+pub mod project_points;

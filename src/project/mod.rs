@@ -1,0 +1,15 @@
+//! Project files (TOML) describing datasets: platform, trajectory, LiDARs and cameras with calibration.
+
+mod glob;
+mod image_times;
+pub mod kitti_calib;
+pub mod project_file;
+mod validate;
+
+pub use image_times::{read_image_times, write_image_times, ImageTime};
+pub use kitti_calib::{KittiCalib, KittiCalibKind, Matrix3x4, PinholeIntrinsics};
+pub use project_file::{
+    CameraModelKind, CameraModelSpec, CameraSpec, Dataset, FrameSpec, LidarSpec, MountingSpec, Project,
+    SbetHeadingSpec, TrajectorySpec,
+};
+pub use validate::LIDAR_FORMATS;

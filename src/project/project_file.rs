@@ -1,0 +1,405 @@
+//! The project TOML: datasets, the trajectory, LiDARs and cameras with their mounting; loaded with
+//! paths resolved against the TOML's folder and every value checked, and written back atomically.
+//!
+//! ```toml
+//! [[datasets]]
+//! name = "corridor-A"
+//! platform = "van-1"
+//! date = "2024-05-01"
+//!
+//! [trajectory]
+//! path = "sbet_mission1.out"
+//! format = "sbet"                  # sbet | tum | kitti | euroc | csv
+//! frame = { kind = "utm", zone = 10, north = true }   # as_stored | local_enu | ecef | utm
+//!
+//! [[lidars]]
+//! name = "front"
+//! paths = ["scans/*.laz"]           # files or globs ('*', '?' in the file name only)
+//! format = "laz"
+//! clock_offset_s = 0.0              # sensor time + offset = trajectory time
+//! mounting = { lever_arm_m = [1.2, 0.0, -1.8], boresight_rad = [0.0, 0.0, 0.0] }
+//!
+//! [[cameras]]
+//! name = "cam0"
+//! images = "images/cam0"
+//! timestamps = "images/cam0_times.csv"   # lines: image name, time_s
+//! model = { model = "pinhole", fx = 1000.0, fy = 1000.0, cx = 960.0, cy = 600.0, distortion = [], width = 1920, height = 1200 }
+//! mounting = { lever_arm_m = [1.5, 0.0, -1.9], boresight_rad = [0.0, 0.0, 0.0], view_in_body = [1.0, 0.0, 0.0] }
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+use super::glob::expand;
+use super::image_times::read_image_times;
+use super::image_times::ImageTime;
+use crate::geometry::geodesy::{Geodetic, MappingFrame};
+use crate::geometry::Mounting;
+use crate::trajectory::sbet::{SbetHeading, SbetOptions, SbetTimeBase};
+use crate::trajectory::text::write_atomic;
+use crate::trajectory::{ReadOptions, TrajectoryFormat};
+use crate::{Error, Result};
+
+/// A whole project file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Project {
+    /// Datasets (acquisitions) this project covers.
+    #[serde(default)]
+    pub datasets: Vec<Dataset>,
+    /// The platform trajectory.
+    pub trajectory: TrajectorySpec,
+    /// LiDAR sensors.
+    #[serde(default)]
+    pub lidars: Vec<LidarSpec>,
+    /// Cameras.
+    #[serde(default)]
+    pub cameras: Vec<CameraSpec>,
+}
+
+/// One acquisition.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Dataset {
+    /// Name, unique in the project.
+    pub name: String,
+    /// Platform (vehicle, UAV, tractor...).
+    #[serde(default)]
+    pub platform: String,
+    /// Acquisition date, ISO 8601 (YYYY-MM-DD).
+    #[serde(default)]
+    pub date: String,
+}
+
+/// The trajectory file and how to read it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySpec {
+    /// Trajectory file (relative paths are relative to the TOML's folder).
+    pub path: PathBuf,
+    /// File format.
+    pub format: TrajectoryFormat,
+    /// Mapping frame to convert geodetic trajectories (SBET) into.
+    #[serde(default)]
+    pub frame: FrameSpec,
+    /// KITTI only: the times file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub times_path: Option<PathBuf>,
+    /// SBET only: the heading field is `true` heading or `platform_minus_wander`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sbet_heading: Option<SbetHeadingSpec>,
+    /// SBET only: GPS week of the first record; when set, times are LAS adjusted standard GPS time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gps_week: Option<u32>,
+}
+
+impl Default for TrajectorySpec {
+    fn default() -> Self {
+        Self {
+            path: PathBuf::new(),
+            format: TrajectoryFormat::Tum,
+            frame: FrameSpec::AsStored,
+            times_path: None,
+            sbet_heading: None,
+            gps_week: None,
+        }
+    }
+}
+
+/// SBET heading interpretation, TOML spelling of [`SbetHeading`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SbetHeadingSpec {
+    /// See [`SbetHeading::True`].
+    True,
+    /// See [`SbetHeading::PlatformMinusWander`].
+    PlatformMinusWander,
+}
+
+/// Mapping frame, TOML spelling (`kind = ...`); degrees for the origin for readability.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FrameSpec {
+    /// The file's own frame (TUM, KITTI, EuRoC, CSV); for SBET a local ENU about the first record.
+    #[default]
+    AsStored,
+    /// Local ENU about a geodetic origin.
+    LocalEnu { origin_lat_deg: f64, origin_lon_deg: f64, origin_height_m: f64 },
+    /// WGS84 ECEF.
+    Ecef,
+    /// UTM zone (1..=60), hemisphere.
+    Utm { zone: u8, north: bool },
+}
+
+impl FrameSpec {
+    /// The frame as a [`MappingFrame`]; None for [`FrameSpec::AsStored`].
+    pub fn mapping_frame(&self) -> Option<MappingFrame> {
+        match *self {
+            Self::AsStored => None,
+            Self::LocalEnu { origin_lat_deg, origin_lon_deg, origin_height_m } => Some(MappingFrame::LocalEnu {
+                origin: Geodetic::from_degrees(origin_lat_deg, origin_lon_deg, origin_height_m),
+            }),
+            Self::Ecef => Some(MappingFrame::Ecef),
+            Self::Utm { zone, north } => Some(MappingFrame::Utm { zone, north }),
+        }
+    }
+}
+
+impl TrajectorySpec {
+    /// Reader options for [`crate::trajectory::read_trajectory`].
+    pub fn read_options(&self) -> ReadOptions {
+        ReadOptions {
+            sbet: SbetOptions {
+                frame: self.frame.mapping_frame(),
+                heading: match self.sbet_heading {
+                    Some(SbetHeadingSpec::PlatformMinusWander) => SbetHeading::PlatformMinusWander,
+                    _ => SbetHeading::True,
+                },
+                time_base: match self.gps_week {
+                    Some(gps_week) => SbetTimeBase::AdjustedStandard { gps_week },
+                    None => SbetTimeBase::SecondsOfWeek,
+                },
+            },
+            kitti_times_path: self.times_path.clone(),
+        }
+    }
+}
+
+/// Sensor mounting as written in TOML: lever arm, boresight and the nominal base rotation, given
+/// as a quaternion (`base_rotation_xyzw`) or, for cameras, a viewing direction in the body frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MountingSpec {
+    /// Sensor origin in the body frame (x forward, y right, z down), metres.
+    pub lever_arm_m: [f64; 3],
+    /// Boresight (roll, pitch, yaw) about the sensor's x, y, z axes, radians.
+    #[serde(default)]
+    pub boresight_rad: [f64; 3],
+    /// Nominal `body_from_sensor` rotation, quaternion x, y, z, w (default identity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_rotation_xyzw: Option<[f64; 4]>,
+    /// Cameras: body direction of the optical axis; the base rotation then follows
+    /// [`Mounting::camera_base_rotation`]. Exclusive with `base_rotation_xyzw`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view_in_body: Option<[f64; 3]>,
+}
+
+impl MountingSpec {
+    /// As a [`Mounting`] (values are assumed validated by [`Project::load`]).
+    pub fn mounting(&self) -> Mounting {
+        let base_rotation = match (self.base_rotation_xyzw, self.view_in_body) {
+            (Some(q), _) => DQuat::from_array(q).normalize(),
+            (None, Some(v)) => Mounting::camera_base_rotation(DVec3::from_array(v)),
+            (None, None) => DQuat::IDENTITY,
+        };
+        Mounting {
+            lever_arm_m: DVec3::from_array(self.lever_arm_m),
+            base_rotation,
+            boresight_rad: DVec3::from_array(self.boresight_rad),
+        }
+    }
+
+    /// From a [`Mounting`] (base rotation written as a quaternion).
+    pub fn from_mounting(m: &Mounting) -> Self {
+        Self {
+            lever_arm_m: m.lever_arm_m.to_array(),
+            boresight_rad: m.boresight_rad.to_array(),
+            base_rotation_xyzw: Some(m.base_rotation.to_array()),
+            view_in_body: None,
+        }
+    }
+}
+
+/// One LiDAR.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LidarSpec {
+    /// Name, unique among the LiDARs.
+    pub name: String,
+    /// Point files or globs (`*`, `?` in the file-name part); expanded and sorted on load.
+    pub paths: Vec<PathBuf>,
+    /// File format: las, laz, ply, pcd or kitti_bin.
+    pub format: String,
+    /// `body_from_lidar`.
+    pub mounting: MountingSpec,
+    /// Added to the sensor's timestamps to get trajectory time, seconds.
+    #[serde(default)]
+    pub clock_offset_s: f64,
+}
+
+/// Camera model parameters, plain fields (the camera module converts them to its own types).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraModelSpec {
+    /// pinhole (OpenCV Brown-Conrady), fisheye (Kannala-Brandt) or equirectangular.
+    pub model: CameraModelKind,
+    /// Focal length x, pixels.
+    pub fx: f64,
+    /// Focal length y, pixels.
+    pub fy: f64,
+    /// Principal point x, pixels.
+    pub cx: f64,
+    /// Principal point y, pixels.
+    pub cy: f64,
+    /// OpenCV order: pinhole k1 k2 p1 p2 [k3 [k4 k5 k6]]; fisheye k1..k4; equirectangular none.
+    #[serde(default)]
+    pub distortion: Vec<f64>,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+}
+
+/// Camera model families.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraModelKind {
+    /// OpenCV pinhole with Brown-Conrady distortion.
+    Pinhole,
+    /// OpenCV fisheye (Kannala-Brandt).
+    Fisheye,
+    /// Equirectangular panorama.
+    Equirectangular,
+}
+
+/// One camera.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Name, unique among the cameras.
+    pub name: String,
+    /// Camera model and intrinsics.
+    pub model: CameraModelSpec,
+    /// Folder of the images.
+    pub images: PathBuf,
+    /// Text file of `image name, time_s` lines.
+    pub timestamps: PathBuf,
+    /// `body_from_camera` (camera x right, y down, z forward).
+    pub mounting: MountingSpec,
+    /// Added to image timestamps to get trajectory time, seconds.
+    #[serde(default)]
+    pub clock_offset_s: f64,
+    /// Optional mask image (non-zero = usable pixel).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mask: Option<PathBuf>,
+}
+
+impl CameraSpec {
+    /// Read the camera's timestamp list (times as stored, without the clock offset).
+    pub fn read_image_times(&self) -> Result<Vec<ImageTime>> {
+        read_image_times(&self.timestamps)
+    }
+}
+
+fn config(path: &Path, message: impl Into<String>) -> Error {
+    Error::Config { path: path.to_path_buf(), message: message.into() }
+}
+
+impl Project {
+    /// Parse, resolve relative paths against the TOML's folder, expand LiDAR globs and validate
+    /// (missing files and bad values are errors naming the TOML key).
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let mut project: Project = toml::from_str(&text).map_err(|e| config(path, e.to_string()))?;
+        let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
+        project.resolve_and_check(path, &base)?;
+        Ok(project)
+    }
+
+    fn resolve_and_check(&mut self, toml_path: &Path, base: &Path) -> Result<()> {
+        let resolve = |p: &Path| {
+            if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                base.join(p)
+            }
+        };
+        let must_exist = |key: &str, p: &Path, dir: bool| -> Result<()> {
+            let ok = if dir { p.is_dir() } else { p.is_file() };
+            match ok {
+                true => Ok(()),
+                false => Err(config(
+                    toml_path,
+                    format!("{key}: {} {} does not exist", if dir { "folder" } else { "file" }, p.display()),
+                )),
+            }
+        };
+        let check = super::validate::Checker { path: toml_path };
+        check.unique_names("datasets", self.datasets.iter().map(|d| d.name.as_str()))?;
+        for (i, d) in self.datasets.iter().enumerate() {
+            check.date(&format!("datasets[{i}].date"), &d.date)?;
+        }
+        let t = &mut self.trajectory;
+        t.path = resolve(&t.path);
+        must_exist("trajectory.path", &t.path, false)?;
+        if let Some(tp) = &mut t.times_path {
+            *tp = resolve(tp);
+            must_exist("trajectory.times_path", tp, false)?;
+        }
+        check.frame("trajectory.frame", &t.frame)?;
+        check.unique_names("lidars", self.lidars.iter().map(|l| l.name.as_str()))?;
+        for (i, lidar) in self.lidars.iter_mut().enumerate() {
+            let key = format!("lidars[{i}]");
+            let mut files = Vec::new();
+            for (j, p) in lidar.paths.iter().enumerate() {
+                let matched = expand(&resolve(p)).map_err(|e| config(toml_path, format!("{key}.paths[{j}]: {e}")))?;
+                if matched.is_empty() {
+                    return Err(config(
+                        toml_path,
+                        format!("{key}.paths[{j}]: no file matches {}", resolve(p).display()),
+                    ));
+                }
+                files.extend(matched);
+            }
+            if files.is_empty() {
+                return Err(config(toml_path, format!("{key}.paths: expected at least one file")));
+            }
+            lidar.paths = files;
+            check.lidar_format(&format!("{key}.format"), &lidar.format)?;
+            check.mounting(&format!("{key}.mounting"), &lidar.mounting)?;
+            check.finite(&format!("{key}.clock_offset_s"), lidar.clock_offset_s)?;
+        }
+        check.unique_names("cameras", self.cameras.iter().map(|c| c.name.as_str()))?;
+        for (i, camera) in self.cameras.iter_mut().enumerate() {
+            let key = format!("cameras[{i}]");
+            camera.images = resolve(&camera.images);
+            must_exist(&format!("{key}.images"), &camera.images, true)?;
+            camera.timestamps = resolve(&camera.timestamps);
+            must_exist(&format!("{key}.timestamps"), &camera.timestamps, false)?;
+            if let Some(mask) = &mut camera.mask {
+                *mask = resolve(mask);
+                must_exist(&format!("{key}.mask"), mask, false)?;
+            }
+            check.camera_model(&format!("{key}.model"), &camera.model)?;
+            check.mounting(&format!("{key}.mounting"), &camera.mounting)?;
+            check.finite(&format!("{key}.clock_offset_s"), camera.clock_offset_s)?;
+        }
+        Ok(())
+    }
+
+    /// Write the project as TOML atomically; paths under the TOML's folder are written relative
+    /// to it. The writer does not require the referenced files to exist yet.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let base = path.parent().unwrap_or(Path::new(""));
+        let base_abs = std::path::absolute(base).unwrap_or_else(|_| base.to_path_buf());
+        let relative = |p: &Path| -> PathBuf {
+            let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+            abs.strip_prefix(&base_abs).map(Path::to_path_buf).unwrap_or_else(|_| p.to_path_buf())
+        };
+        let mut out = self.clone();
+        out.trajectory.path = relative(&out.trajectory.path);
+        out.trajectory.times_path = out.trajectory.times_path.as_deref().map(relative);
+        for lidar in &mut out.lidars {
+            lidar.paths = lidar.paths.iter().map(|p| relative(p)).collect();
+        }
+        for camera in &mut out.cameras {
+            camera.images = relative(&camera.images);
+            camera.timestamps = relative(&camera.timestamps);
+            camera.mask = camera.mask.as_deref().map(relative);
+        }
+        let text = toml::to_string(&out).map_err(|e| config(path, format!("cannot serialise project: {e}")))?;
+        write_atomic(path, |w| w.write_all(text.as_bytes()))
+    }
+}

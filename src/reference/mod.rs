@@ -1,0 +1,3 @@
+//! Independent f64 oracles used by tests to check the kernels and their CPU twins.
+
+pub mod project_points;

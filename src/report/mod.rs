@@ -1,0 +1,4 @@
+//! QC outputs people look at: image overlays, colour maps (later: HTML/PNG/JSON reports).
+
+pub mod colormap;
+pub mod overlay;

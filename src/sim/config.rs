@@ -1,0 +1,70 @@
+//! Simulation configuration: scene, platform, rig, noise and calibration-error switches.
+
+use serde::Serialize;
+
+/// Which world to build.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum SceneKind {
+    /// Road corridor driven by a wheel-based MMS.
+    Corridor,
+    /// Agricultural plots flown by a UAV.
+    Plots,
+}
+
+/// Everything `georay sim` can vary. `Default` is the demo's small corridor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimConfig {
+    pub scene: SceneKind,
+    /// Corridor or field length, metres.
+    pub length_m: f64,
+    /// Seed of every random choice (scene layout and noise).
+    pub seed: u64,
+    /// Camera image size, pixels.
+    pub image_size_px: [u32; 2],
+    /// Add the HDL-32E beside the VLP-16 (corridor only).
+    pub two_lidars: bool,
+    /// LiDAR 1-sigma range noise, metres (0 = off).
+    pub lidar_range_sigma_m: f64,
+    /// GNSS/INS position error random walk, metres per sqrt(second) (0 = off).
+    pub gnss_position_walk_m_per_sqrt_s: f64,
+    /// GNSS/INS attitude error random walk, radians per sqrt(second) (0 = off).
+    pub ins_attitude_walk_rad_per_sqrt_s: f64,
+    /// IMU noise on (white noise + bias random walk) or off.
+    pub imu_noise: bool,
+    /// IMU rate, Hz.
+    pub imu_rate_hz: f64,
+    /// Boresight error written into the delivered calibration of the first camera, degrees
+    /// (the images are rendered with the true calibration): 0 = correct calibration.
+    pub camera_boresight_error_deg: f64,
+    /// Write a KITTI-format scan sequence (velodyne .bin + poses + calib) of the first LiDAR.
+    pub kitti_sequence: bool,
+    /// Geodetic origin of the local ENU world (SBET output), degrees and metres.
+    pub origin_lat_lon_h: [f64; 3],
+    /// GPS seconds of week at the start of the drive.
+    pub start_time_s: f64,
+    /// Days after planting (plots scene).
+    pub days_after_planting: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            scene: SceneKind::Corridor,
+            length_m: 120.0,
+            seed: 1,
+            image_size_px: [640, 400],
+            two_lidars: false,
+            lidar_range_sigma_m: 0.0,
+            gnss_position_walk_m_per_sqrt_s: 0.0,
+            ins_attitude_walk_rad_per_sqrt_s: 0.0,
+            imu_noise: true,
+            imu_rate_hz: 200.0,
+            camera_boresight_error_deg: 0.0,
+            kitti_sequence: true,
+            origin_lat_lon_h: [45.0, 7.0, 250.0],
+            start_time_s: 302_400.0,
+            days_after_planting: 30.0,
+        }
+    }
+}

@@ -1,0 +1,20 @@
+//! Synthetic mobile-mapping worlds with exact ground truth: scenes, platforms, LiDAR and cameras.
+
+pub mod camera_render;
+pub mod config;
+pub mod corridor;
+pub mod generate;
+pub mod imu;
+pub mod lidar;
+pub mod materials;
+pub mod noise;
+pub mod outputs;
+pub mod platform;
+pub mod plots;
+pub mod primitives;
+pub mod rig;
+pub mod scene;
+pub mod truth;
+
+pub use config::{SceneKind, SimConfig};
+pub use generate::{build_world, generate, SimSummary, World};

@@ -1,0 +1,103 @@
+//! Trajectory file formats: the format enum, detection by extension and content, and one reader entry.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::sbet::{read_sbet_trajectory, SbetOptions, SBET_RECORD_BYTES};
+use super::Trajectory;
+use crate::{Error, Result};
+
+/// A trajectory file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryFormat {
+    /// Applanix SBET (binary).
+    Sbet,
+    /// TUM RGB-D text.
+    Tum,
+    /// KITTI odometry poses (optionally with a times file).
+    Kitti,
+    /// EuRoC MAV ground-truth CSV.
+    Euroc,
+    /// georay's header-driven CSV.
+    Csv,
+}
+
+impl TrajectoryFormat {
+    /// Lower-case name as used in project files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Sbet => "sbet",
+            Self::Tum => "tum",
+            Self::Kitti => "kitti",
+            Self::Euroc => "euroc",
+            Self::Csv => "csv",
+        }
+    }
+}
+
+/// Options of [`read_trajectory`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadOptions {
+    /// SBET conversion (frame, heading convention, time base).
+    pub sbet: SbetOptions,
+    /// KITTI times file; None gives frame indices as seconds.
+    pub kitti_times_path: Option<PathBuf>,
+}
+
+/// Read a trajectory of a known format.
+pub fn read_trajectory(path: &Path, format: TrajectoryFormat, options: &ReadOptions) -> Result<Trajectory> {
+    match format {
+        TrajectoryFormat::Sbet => read_sbet_trajectory(path, &options.sbet),
+        TrajectoryFormat::Tum => super::tum::read_tum(path),
+        TrajectoryFormat::Kitti => super::kitti::read_kitti(path, options.kitti_times_path.as_deref()),
+        TrajectoryFormat::Euroc => super::euroc::read_euroc(path),
+        TrajectoryFormat::Csv => super::csv::read_csv(path),
+    }
+}
+
+/// Guess a trajectory format from the extension and the first data line. None when it is not one.
+pub fn detect_trajectory_format(path: &Path) -> Result<Option<TrajectoryFormat>> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_ascii_lowercase();
+    if ext == "sbet" || ext == "out" && name.starts_with("sbet") {
+        return Ok(Some(TrajectoryFormat::Sbet));
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let head = &bytes[..bytes.len().min(4096)];
+    let Ok(text) = std::str::from_utf8(head).or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()])) else {
+        return Ok(None);
+    };
+    if text.chars().any(|c| c.is_control() && !c.is_whitespace()) {
+        // Binary: an SBET has no magic, so only a whole number of records hints at one.
+        let sbet_like = !bytes.is_empty() && bytes.len() % SBET_RECORD_BYTES == 0;
+        return Ok(sbet_like.then_some(TrajectoryFormat::Sbet));
+    }
+    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+    let Some(first) = lines.next() else {
+        return Ok(None);
+    };
+    if first.starts_with("time_s") {
+        return Ok(Some(TrajectoryFormat::Csv));
+    }
+    if first.starts_with("#timestamp") || first.starts_with("# timestamp [ns]") {
+        return Ok(Some(TrajectoryFormat::Euroc));
+    }
+    let data = std::iter::once(first).chain(lines).find(|l| !l.starts_with('#'));
+    let Some(data) = data else { return Ok(None) };
+    let commas = data.split(',').count();
+    let numeric = |fields: Vec<&str>| fields.iter().all(|f| f.parse::<f64>().is_ok());
+    if commas >= 8 && numeric(data.split(',').map(str::trim).collect()) {
+        return Ok(Some(TrajectoryFormat::Euroc));
+    }
+    let fields: Vec<&str> = data.split_whitespace().collect();
+    if !numeric(fields.clone()) {
+        return Ok(None);
+    }
+    Ok(match fields.len() {
+        8 => Some(TrajectoryFormat::Tum),
+        12 => Some(TrajectoryFormat::Kitti),
+        _ => None,
+    })
+}

@@ -1,0 +1,15 @@
+//! georay's integration tests: one binary, one module per area.
+
+mod common;
+
+mod camera_models;
+mod camera_opencv;
+mod gpu_context;
+mod inspect_cli;
+mod io_bad_input;
+mod io_formats;
+mod io_las;
+mod project_files;
+mod project_points_backends;
+mod shader_validation;
+mod trajectory_readers;
