@@ -68,3 +68,20 @@ impl Default for SimConfig {
         }
     }
 }
+
+impl SimConfig {
+    /// The corridor layout this configuration builds.
+    pub fn corridor_config(&self) -> super::corridor::CorridorConfig {
+        super::corridor::CorridorConfig { length_m: self.length_m, seed: self.seed, ..Default::default() }
+    }
+
+    /// The plot layout this configuration builds.
+    pub fn plots_config(&self) -> super::plots::PlotsConfig {
+        super::plots::PlotsConfig {
+            length_m: self.length_m,
+            seed: self.seed,
+            days_after_planting: self.days_after_planting,
+            ..Default::default()
+        }
+    }
+}

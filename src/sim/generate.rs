@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::camera_render::render_image;
 use super::config::{SceneKind, SimConfig};
-use super::corridor::{build_corridor, CorridorConfig};
+use super::corridor::build_corridor;
 use super::imu::{imu_csv, simulate_imu, ImuNoise};
 use super::lidar::{simulate_revolution, LidarNoise};
 use super::noise::random_walk;
@@ -16,7 +16,7 @@ use super::outputs::{
     kitti_chunk, local_enu, revolution_chunks, sbet_records, small_rotation, write_json, write_kitti_odometry_calib,
 };
 use super::platform::Motion;
-use super::plots::{build_plots, PlotsConfig};
+use super::plots::build_plots;
 use super::rig::{mms_rig, nadir_rig, SimCamera, SimLidar};
 use super::scene::Scene;
 use crate::geometry::{Mounting, Pose};
@@ -54,7 +54,7 @@ pub fn build_world(cfg: &SimConfig) -> World {
     let [w, h] = cfg.image_size_px;
     match cfg.scene {
         SceneKind::Corridor => {
-            let ccfg = CorridorConfig { length_m: cfg.length_m, seed: cfg.seed, ..CorridorConfig::default() };
+            let ccfg = cfg.corridor_config();
             let mut motion = Motion::mms_car(cfg.start_time_s, -0.5 * ccfg.lane_width_m);
             motion.start_m.x = 5.0;
             let (cameras, lidars) = mms_rig(w, h, cfg.two_lidars);
@@ -69,12 +69,7 @@ pub fn build_world(cfg: &SimConfig) -> World {
             }
         }
         SceneKind::Plots => {
-            let pcfg = PlotsConfig {
-                length_m: cfg.length_m,
-                seed: cfg.seed,
-                days_after_planting: cfg.days_after_planting,
-                ..PlotsConfig::default()
-            };
+            let pcfg = cfg.plots_config();
             let y_mid = 0.5 * (f64::from(pcfg.ranges) * (pcfg.plot_size_m[1] + pcfg.alley_m) - pcfg.alley_m);
             let motion = Motion::uav(cfg.start_time_s, y_mid, 20.0);
             let (cameras, lidars) = nadir_rig(w, h);

@@ -5,10 +5,9 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use super::config::{SceneKind, SimConfig};
-use super::corridor::CorridorConfig;
 use super::generate::{delivered_camera_mounting, World};
 use super::outputs::write_json;
-use super::plots::{plot_boundaries, PlotsConfig};
+use super::plots::plot_boundaries;
 use crate::camera::{Camera, CameraModel};
 use crate::geometry::Mounting;
 use crate::project::{
@@ -35,16 +34,11 @@ pub fn write_ground_truth(world: &World, cfg: &SimConfig, out_dir: &Path, files:
     put("objects.json", &world.scene.objects)?;
     match cfg.scene {
         SceneKind::Corridor => {
-            let ccfg = CorridorConfig { length_m: cfg.length_m, seed: cfg.seed, ..CorridorConfig::default() };
+            let ccfg = cfg.corridor_config();
             put("lanes.json", &(ccfg, &world.scene.ground.strips))?;
         }
         SceneKind::Plots => {
-            let pcfg = PlotsConfig {
-                length_m: cfg.length_m,
-                seed: cfg.seed,
-                days_after_planting: cfg.days_after_planting,
-                ..PlotsConfig::default()
-            };
+            let pcfg = cfg.plots_config();
             put("plots.json", &plot_boundaries(&pcfg))?;
         }
     }

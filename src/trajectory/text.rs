@@ -80,17 +80,5 @@ pub(crate) fn empty_error(path: &Path, what: &str) -> Error {
 /// Write `path` atomically: the content goes to a temporary file in the same folder, which is
 /// renamed over `path` only once complete, so a failure leaves no partial output.
 pub(crate) fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let temp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
-    {
-        let mut out = std::io::BufWriter::new(temp.as_file());
-        write(&mut out).map_err(|e| Error::io(path, e))?;
-        out.flush().map_err(|e| Error::io(path, e))?;
-    }
-    temp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
-    temp.persist(path).map_err(|e| Error::io(path, e.error))?;
-    Ok(())
+    crate::io::write_atomically(path, |out| write(out).map_err(|e| Error::io(path, e)))
 }

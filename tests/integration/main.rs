@@ -4,6 +4,7 @@ mod common;
 
 mod camera_models;
 mod camera_opencv;
+mod demo_cli;
 mod gpu_context;
 mod inspect_cli;
 mod io_bad_input;

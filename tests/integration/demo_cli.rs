@@ -1,0 +1,49 @@
+//! The README's main command: `georay demo` builds its dataset, projects LiDAR into an image on
+//! the requested backend and indexes what it wrote.
+
+use std::process::Command;
+
+#[test]
+fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("demo");
+    let run = Command::new(env!("CARGO_BIN_EXE_georay"))
+        .args(["demo", "--backend", "gpu", "--json", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "demo failed: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let index: serde_json::Value = serde_json::from_slice(&run.stdout).expect("--json prints the index");
+    assert!(index["backend"].as_str().unwrap().starts_with("gpu"), "{index}");
+    assert!(index["lidar_points"].as_u64().unwrap() > 1_000_000, "{index}");
+    assert!(index["images"].as_u64().unwrap() >= 30, "3 cameras at 1 Hz over ~10 s: {index}");
+    let drawn = index["points_projected_into_overlay"].as_u64().unwrap();
+    assert!(drawn > 10_000, "points on the overlay: {drawn}");
+    let overlay = image::open(index["overlay_png"].as_str().unwrap()).expect("overlay PNG decodes").to_rgb8();
+    assert_eq!(overlay.dimensions(), (640, 400));
+    let on_disk: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
+    assert_eq!(on_disk, index, "index.json matches the printed summary");
+    for key in ["project", "dataset"] {
+        assert!(std::path::Path::new(index[key].as_str().unwrap()).exists(), "{key} missing");
+    }
+    // Nothing half-written is left behind by the atomic writers.
+    let leftovers: Vec<_> =
+        walk(&out).into_iter().filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            out.extend(walk(&path));
+        } else {
+            out.push(path);
+        }
+    }
+    out
+}
