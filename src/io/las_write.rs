@@ -157,6 +157,8 @@ impl LasWriter {
             z: t(opts.scale_m.z, offset_m.z),
         };
         let mut builder = las::Builder::default();
+        // The creation day/year stay 0 ("unknown"): same input, same bytes, whatever the day.
+        builder.date = None;
         let extended = format_id >= 6 || !opts.extra_fields.is_empty() || opts.wkt_crs.is_some();
         builder.version = las::Version::new(1, if extended { 4 } else { 2 });
         let mut format = las::point::Format::new(format_id).map_err(|e| las_error(&self.path, None, e))?;

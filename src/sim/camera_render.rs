@@ -1,34 +1,53 @@
 //! Camera images by ray casting the scene through the full camera model (distortion included).
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::materials::SKY_RGB;
 use super::primitives::Ray;
 use super::scene::Scene;
 use crate::camera::Camera;
 use crate::geometry::Pose;
 
-/// Render an RGB8 image (row-major, 3 bytes per pixel) of `scene` seen by `camera` at
-/// `world_from_camera`: one ray per pixel centre, through `Camera::pixel_to_ray`.
-pub fn render_image(scene: &Scene, camera: &Camera, world_from_camera: &Pose, max_range_m: f64) -> image::RgbImage {
-    let (w, h) = (camera.width_px, camera.height_px);
-    let mut pixels = vec![0u8; w as usize * h as usize * 3];
-    pixels.par_chunks_mut(w as usize * 3).enumerate().for_each(|(row, out)| {
-        for col in 0..w as usize {
-            let rgb = match camera.pixel_to_ray(DVec2::new(col as f64, row as f64)) {
-                Ok(ray_in_camera) => {
-                    let ray = Ray {
-                        origin: world_from_camera.translation,
-                        direction: world_from_camera.transform_vector(ray_in_camera).normalize(),
-                    };
-                    scene.color_along(&ray, max_range_m)
-                }
-                // Pixels outside the lens model's domain (extreme fisheye corners) stay black.
-                Err(_) => [0, 0, 0],
-            };
-            out[col * 3..col * 3 + 3].copy_from_slice(&rgb);
+/// The unit ray of every pixel centre in the camera frame, row-major; None where the lens model
+/// has no ray (extreme fisheye corners). The iterative undistortion runs once per camera, not per
+/// image.
+pub struct PixelRays {
+    pub width_px: u32,
+    pub height_px: u32,
+    rays: Vec<Option<DVec3>>,
+}
+
+impl PixelRays {
+    /// Undistort every pixel centre of `camera`.
+    pub fn new(camera: &Camera) -> Self {
+        let (w, h) = (camera.width_px, camera.height_px);
+        let rays = (0..w as usize * h as usize)
+            .into_par_iter()
+            .map(|i| {
+                let pixel = DVec2::new((i % w as usize) as f64, (i / w as usize) as f64);
+                camera.pixel_to_ray(pixel).ok()
+            })
+            .collect();
+        Self { width_px: w, height_px: h, rays }
+    }
+}
+
+/// Render an RGB8 image of `scene` seen through `rays` at `world_from_camera`: one ray per pixel
+/// centre; pixels without a ray stay black.
+pub fn render_image(scene: &Scene, rays: &PixelRays, world_from_camera: &Pose, max_range_m: f64) -> image::RgbImage {
+    let w = rays.width_px as usize;
+    let mut pixels = vec![0u8; w * rays.height_px as usize * 3];
+    pixels.par_chunks_mut(w * 3).zip(rays.rays.par_chunks(w)).for_each(|(out, row)| {
+        for (col, ray_in_camera) in row.iter().enumerate() {
+            if let Some(d) = ray_in_camera {
+                let ray = Ray {
+                    origin: world_from_camera.translation,
+                    direction: world_from_camera.transform_vector(*d).normalize(),
+                };
+                out[col * 3..col * 3 + 3].copy_from_slice(&scene.color_along(&ray, max_range_m));
+            }
         }
     });
-    image::RgbImage::from_raw(w, h, pixels).unwrap_or_else(|| image::RgbImage::from_pixel(w, h, image::Rgb(SKY_RGB)))
+    image::RgbImage::from_raw(rays.width_px, rays.height_px, pixels)
+        .unwrap_or_else(|| image::RgbImage::new(rays.width_px, rays.height_px))
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use serde::Serialize;
 
-use super::camera_render::render_image;
+use super::camera_render::{render_image, PixelRays};
 use super::config::{SceneKind, SimConfig};
 use super::corridor::build_corridor;
 use super::imu::{imu_csv, simulate_imu, ImuNoise};
@@ -181,9 +181,10 @@ fn write_cameras(
         let dir = out_dir.join("cameras").join(&cam.name);
         create_dir(&dir)?;
         let mut times = Vec::new();
+        let rays = PixelRays::new(&cam.camera);
         for (k, t) in image_times(world, cam).into_iter().enumerate() {
             let world_from_camera = world.motion.world_from_body(t) * cam.mounting.body_from_sensor();
-            let img = render_image(&world.scene, &cam.camera, &world_from_camera, cam.camera.max_range_m);
+            let img = render_image(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m);
             let name = format!("{k:06}.png");
             let path = dir.join(&name);
             write_atomically(&path, |f| {

@@ -20,7 +20,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for path in &args.files {
         let summary = georay::inspect::inspect(path).with_context(|| format!("cannot inspect {}", path.display()))?;
         if !args.json {
-            println!("{}", summary.to_text());
+            crate::emit(&summary.to_text())?;
         }
         summaries.push(summary);
     }
@@ -30,7 +30,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         } else {
             serde_json::to_string_pretty(&summaries)?
         };
-        println!("{out}");
+        crate::emit(&out)?;
     }
     Ok(())
 }

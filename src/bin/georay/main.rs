@@ -31,6 +31,16 @@ enum Command {
     GpuInfo(cmd_gpu_info::Args),
 }
 
+/// Print a line on stdout; a closed pipe (`georay inspect f | head`) ends output quietly instead
+/// of panicking as `println!` does.
+pub fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{text}") {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
+    }
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
