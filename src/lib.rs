@@ -16,6 +16,7 @@ pub mod io;
 pub mod kernels;
 pub mod project;
 pub mod reference;
+pub mod registration;
 pub mod report;
 pub mod sim;
 pub mod trajectory;

@@ -1,3 +1,4 @@
 //! The CPU twin of each kernel: same name, same inputs and outputs, same f32 arithmetic, rayon-parallel.
 
+pub mod nn_voxel_hash;
 pub mod project_points;

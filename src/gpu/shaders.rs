@@ -1,7 +1,10 @@
 //! The shader table: every compute WGSL file, embedded at build time, by kernel name.
 
 /// (kernel name = file stem = entry point, WGSL source).
-pub const SHADERS: &[(&str, &str)] = &[("project_points", include_str!("../../shaders/project_points.wgsl"))];
+pub const SHADERS: &[(&str, &str)] = &[
+    ("nn_voxel_hash", include_str!("../../shaders/nn_voxel_hash.wgsl")),
+    ("project_points", include_str!("../../shaders/project_points.wgsl")),
+];
 
 /// The WGSL source of a kernel by name.
 pub fn shader_source(name: &str) -> Option<&'static str> {

@@ -1,3 +1,4 @@
 //! One module per WGSL entry point: a pipeline struct with `new(&GpuContext)` and `dispatch`.
 
+pub mod nn_voxel_hash;
 pub mod project_points;

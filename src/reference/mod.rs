@@ -1,3 +1,4 @@
 //! Independent f64 oracles used by tests to check the kernels and their CPU twins.
 
+pub mod nearest;
 pub mod project_points;

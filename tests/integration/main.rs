@@ -13,6 +13,7 @@ mod io_las;
 mod kitti_projection;
 mod project_files;
 mod project_points_backends;
+mod registration;
 mod shader_validation;
 mod sim_world;
 mod trajectory_readers;

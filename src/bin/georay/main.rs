@@ -3,6 +3,7 @@
 mod cmd_demo;
 mod cmd_gpu_info;
 mod cmd_inspect;
+mod cmd_register;
 mod cmd_sim;
 mod progress;
 
@@ -29,6 +30,8 @@ enum Command {
     Inspect(cmd_inspect::Args),
     /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
     GpuInfo(cmd_gpu_info::Args),
+    /// Register two point clouds (multi-scale ICP) and print target_from_source.
+    Register(cmd_register::Args),
 }
 
 /// Print a line on stdout; a closed pipe (`georay inspect f | head`) ends output quietly instead
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
         Command::Sim(args) => cmd_sim::run(args),
         Command::Inspect(args) => cmd_inspect::run(args),
         Command::GpuInfo(args) => cmd_gpu_info::run(args),
+        Command::Register(args) => cmd_register::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,103 @@
+//! `georay register SOURCE TARGET`: multi-scale ICP of two point clouds; prints `target_from_source`.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use georay::geometry::Pose;
+use georay::registration::{matrix_text, pose_from_matrix_text, register_on, IcpConfig, IcpMethod, MultiScaleConfig};
+
+/// The ICP error metric on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Method {
+    /// Point-to-plane (falls back to point-to-point when the target's normals are unusable).
+    Plane,
+    /// Point-to-point.
+    Point,
+}
+
+/// Arguments of `georay register`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Cloud to move (PLY, PCD, LAS/LAZ, KITTI .bin), sensor frame.
+    source: PathBuf,
+    /// Cloud to align to.
+    target: PathBuf,
+    /// Initial target_from_source: a file with a 4x4 (or 3x4) row-major matrix; identity if absent.
+    #[arg(long)]
+    init: Option<PathBuf>,
+    /// Error metric.
+    #[arg(long, value_enum, default_value = "plane")]
+    method: Method,
+    /// Base voxel edge in metres; the stages use 2.5, 1.5 and 1.0 times it.
+    #[arg(long, default_value_t = 0.25)]
+    voxel_m: f64,
+    /// Each stage's max correspondence distance, in multiples of that stage's voxel edge.
+    #[arg(long, default_value_t = 3.0)]
+    correspondence_per_voxel: f64,
+    /// Huber kernel threshold on the ICP residual, metres (robust to outliers); off if absent.
+    #[arg(long)]
+    huber_m: Option<f64>,
+    /// Where the nearest-neighbour queries run.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: georay::Backend,
+    /// Print a JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let read =
+        |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
+    let source = read(&args.source)?.positions_m;
+    let target = read(&args.target)?.positions_m;
+    let init = match &args.init {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+            pose_from_matrix_text(&text).with_context(|| format!("{}: bad initial matrix", path.display()))?
+        }
+        None => Pose::IDENTITY,
+    };
+    let method = match args.method {
+        Method::Plane => IcpMethod::PointToPlane,
+        Method::Point => IcpMethod::PointToPoint,
+    };
+    let config = MultiScaleConfig {
+        voxel_m: args.voxel_m,
+        correspondence_per_voxel: args.correspondence_per_voxel,
+        icp: IcpConfig { method, huber_delta_m: args.huber_m, ..IcpConfig::default() },
+        ..MultiScaleConfig::default()
+    };
+    let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
+    let start = std::time::Instant::now();
+    let result = register_on(&source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
+    let elapsed_s = start.elapsed().as_secs_f64();
+    let matrix = matrix_text(&result.target_from_source);
+    if args.json {
+        let rows: Vec<Vec<f64>> =
+            matrix.lines().map(|l| l.split_whitespace().filter_map(|v| v.parse().ok()).collect()).collect();
+        let v = serde_json::json!({
+            "source": args.source, "target": args.target,
+            "source_points": source.len(), "target_points": target.len(),
+            "backend": if gpu.is_some() { "gpu" } else { "cpu" },
+            "target_from_source_matrix": rows, "result": result, "elapsed_s": elapsed_s,
+        });
+        crate::emit(&serde_json::to_string_pretty(&v)?)?;
+    } else {
+        crate::emit(&format!("target_from_source\n{}", matrix.trim_end()))?;
+        crate::emit(&format!(
+            "method           {:?}\nfitness          {:.4}\ninlier rmse      {:.4} m\niterations       {}\n\
+             correspondences  {}\nconverged        {}\ndegenerate       {} (min eigenvalue {:.3e})\n\
+             elapsed          {:.2} s",
+            result.method_used,
+            result.fitness,
+            result.inlier_rmse_m,
+            result.iterations,
+            result.correspondences,
+            result.converged,
+            result.degenerate,
+            result.degeneracy_min_eigenvalue,
+            elapsed_s
+        ))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,182 @@
+//! `nn_voxel_hash` pipeline: radius-bounded nearest neighbours on the GPU, target tables resident.
+
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use crate::cpu::nn_voxel_hash::NnVoxelHashTables;
+use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::{Error, Result};
+
+/// Uniform parameters. Keep in sync with shaders/nn_voxel_hash.wgsl (NnParams).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct NnParams {
+    /// `1 / cell edge` (cell edge = search radius), per metre.
+    pub inv_cell_per_m: f32,
+    /// Squared search radius, square metres.
+    pub radius_sq_m2: f32,
+    /// Hash table capacity - 1 (capacity a power of two).
+    pub mask: u32,
+    /// Queries in this dispatch.
+    pub query_count: u32,
+}
+const _: () = assert!(std::mem::size_of::<NnParams>() == 16);
+
+/// One hash slot. Keep in sync with shaders/nn_voxel_hash.wgsl (NnSlot); `count == 0` = empty.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct NnSlot {
+    pub kx: i32,
+    pub ky: i32,
+    pub kz: i32,
+    /// First sorted point of the cell.
+    pub start: u32,
+    /// Points in the cell.
+    pub count: u32,
+}
+const _: () = assert!(std::mem::size_of::<NnSlot>() == 20);
+
+/// One answer per query. Keep in sync with shaders/nn_voxel_hash.wgsl (NnHit).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct NnHit {
+    /// Original target index; `u32::MAX` = no point within the radius.
+    pub index: u32,
+    /// Squared distance (f32, local frame), square metres; [`NO_NEIGHBOUR_DISTANCE_SQ_M2`] when none.
+    pub distance_sq_m2: f32,
+}
+const _: () = assert!(std::mem::size_of::<NnHit>() == 8);
+
+/// The distance written with "no neighbour" (the WGSL literal 3.4e38).
+pub const NO_NEIGHBOUR_DISTANCE_SQ_M2: f32 = 3.4e38;
+
+const WORKGROUP_SIZE: u32 = 256;
+const QUERY_BYTES: u64 = 16;
+const HIT_BYTES: u64 = std::mem::size_of::<NnHit>() as u64;
+
+/// A target's tables on the device, uploaded once and reused by every query dispatch.
+pub struct NnVoxelHashTarget {
+    params: NnParams,
+    slots: wgpu::Buffer,
+    points: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    /// Bytes uploaded by [`NnVoxelHashTarget::upload`].
+    pub uploaded_bytes: u64,
+}
+
+impl NnVoxelHashTarget {
+    /// Upload `tables` (each table must fit one storage binding).
+    pub fn upload(ctx: &GpuContext, tables: &NnVoxelHashTables) -> Result<Self> {
+        if tables.points_local.is_empty() {
+            return Err(Error::InvalidInput("nn_voxel_hash: empty target".into()));
+        }
+        let limit = ctx.max_binding_bytes();
+        let points_bytes = tables.points_local.len() as u64 * 16;
+        let slot_bytes = tables.slots.len() as u64 * std::mem::size_of::<NnSlot>() as u64;
+        if points_bytes > limit || slot_bytes > limit {
+            return Err(Error::InvalidInput(format!(
+                "nn_voxel_hash: target tables of {points_bytes} + {slot_bytes} bytes exceed the {limit}-byte binding"
+            )));
+        }
+        let make = |label: &str, contents: &[u8]| {
+            ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let slots = make("nn_voxel_hash slots", bytemuck::cast_slice(&tables.slots));
+        let points = make("nn_voxel_hash points", bytemuck::cast_slice(&tables.points_local));
+        let indices = make("nn_voxel_hash indices", bytemuck::cast_slice(&tables.indices));
+        let uploaded_bytes = slot_bytes + points_bytes + tables.indices.len() as u64 * 4;
+        Ok(Self { params: tables.params, slots, points, indices, uploaded_bytes })
+    }
+}
+
+/// The compiled pipeline; reusable for any number of targets and dispatches.
+pub struct NnVoxelHashPipeline {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    max_queries_per_dispatch: usize,
+}
+
+impl NnVoxelHashPipeline {
+    /// Compile the kernel on `ctx`.
+    pub fn new(ctx: &GpuContext) -> Result<Self> {
+        let source = shader_source("nn_voxel_hash").ok_or_else(|| Error::Gpu("nn_voxel_hash.wgsl missing".into()))?;
+        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("nn_voxel_hash"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("nn_voxel_hash"),
+            layout: None,
+            module: &module,
+            entry_point: Some("nn_voxel_hash"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let layout = pipeline.get_bind_group_layout(0);
+        let by_binding = ctx.max_binding_bytes() / QUERY_BYTES;
+        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
+        let max_queries_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
+        Ok(Self { pipeline, layout, max_queries_per_dispatch })
+    }
+
+    /// One hit per query (local f32 with w = 1, see `cpu::nn_voxel_hash::local_query`), in order.
+    pub fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        target: &NnVoxelHashTarget,
+        queries_local: &[[f32; 4]],
+    ) -> Result<Vec<NnHit>> {
+        let mut out = Vec::with_capacity(queries_local.len());
+        for chunk in queries_local.chunks(self.max_queries_per_dispatch) {
+            out.extend(self.dispatch_chunk(ctx, target, chunk)?);
+        }
+        Ok(out)
+    }
+
+    fn dispatch_chunk(&self, ctx: &GpuContext, target: &NnVoxelHashTarget, chunk: &[[f32; 4]]) -> Result<Vec<NnHit>> {
+        let device = &ctx.device;
+        let params = NnParams { query_count: chunk.len() as u32, ..target.params };
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("nn_voxel_hash params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let queries = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("nn_voxel_hash queries"),
+            contents: bytemuck::cast_slice(chunk),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let output_bytes = chunk.len() as u64 * HIT_BYTES;
+        let output = storage_buffer_with_sentinel(device, "nn_voxel_hash hits", output_bytes);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("nn_voxel_hash"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: target.slots.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: target.points.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: target.indices.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: queries.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: output.as_entire_binding() },
+            ],
+        });
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nn_voxel_hash") });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("nn_voxel_hash"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups((chunk.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+        }
+        ctx.queue.submit([encoder.finish()]);
+        let bytes = read_buffer(device, &ctx.queue, &output, output_bytes)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+}

@@ -1,0 +1,324 @@
+//! Single-scale ICP: point-to-plane Gauss-Newton on the 6-DoF twist, or point-to-point in closed form
+//! (Horn), with an automatic fallback to point-to-point when the target's normals are not usable.
+
+use glam::{DQuat, DVec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::linalg::{horn_rotation, rotation_from_rotvec, solve_psd, symmetric_eigen};
+use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
+use super::RegistrationResult;
+use crate::geometry::Pose;
+use crate::{Error, Result};
+
+/// Source points per rayon task; partial sums are combined in chunk order (deterministic).
+const CHUNK_POINTS: usize = 2048;
+
+/// The error metric of ICP.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IcpMethod {
+    /// Minimise `sum (n_q . (T p - q))^2` (Chen & Medioni 1992) by Gauss-Newton.
+    PointToPlane,
+    /// Minimise `sum |T p - q|^2` (Besl & McKay 1992), closed form per iteration (Horn 1987).
+    PointToPoint,
+}
+
+/// Options of one ICP run at one scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IcpConfig {
+    /// Requested metric; point-to-plane falls back to point-to-point when normals are not usable.
+    pub method: IcpMethod,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Converged when the step moves the source centroid less than this, metres...
+    pub convergence_translation_m: f64,
+    /// ...and rotates less than this, radians.
+    pub convergence_rotation_rad: f64,
+    /// Huber kernel threshold on the residual, metres; None = plain least squares.
+    pub huber_delta_m: Option<f64>,
+    /// Fewer correspondences than this is an error (the pose would be unconstrained).
+    pub min_correspondences: usize,
+    /// Point-to-plane needs at least this fraction of target points with a valid normal.
+    pub min_valid_normal_fraction: f64,
+    /// Degenerate when `min eigenvalue < degenerate_eigen_ratio * max eigenvalue` of `J^T J`.
+    pub degenerate_eigen_ratio: f64,
+}
+
+impl Default for IcpConfig {
+    fn default() -> Self {
+        Self {
+            method: IcpMethod::PointToPlane,
+            max_iterations: 50,
+            convergence_translation_m: 1e-7,
+            convergence_rotation_rad: 1e-8,
+            huber_delta_m: None,
+            min_correspondences: 10,
+            min_valid_normal_fraction: 0.5,
+            degenerate_eigen_ratio: 1e-6,
+        }
+    }
+}
+
+/// A target cloud ready for ICP: points, optional normals and the resident voxel hash.
+#[derive(Debug, Clone)]
+pub struct IcpTarget {
+    points_m: Vec<DVec3>,
+    normals: Vec<Option<DVec3>>,
+    grid: VoxelHashGrid,
+}
+
+impl IcpTarget {
+    /// Index `points_m` for correspondences within `max_correspondence_m`; `normals` may be empty.
+    pub fn new(points_m: Vec<DVec3>, normals: Vec<Option<DVec3>>, max_correspondence_m: f64) -> Result<Self> {
+        if points_m.is_empty() {
+            return Err(Error::InvalidInput("the target cloud is empty".into()));
+        }
+        if !normals.is_empty() && normals.len() != points_m.len() {
+            return Err(Error::InvalidInput(format!("{} normals for {} points", normals.len(), points_m.len())));
+        }
+        let normals = if normals.is_empty() { vec![None; points_m.len()] } else { normals };
+        let grid = VoxelHashGrid::new(&points_m, max_correspondence_m)?;
+        Ok(Self { points_m, normals, grid })
+    }
+
+    /// The target points, metres.
+    pub fn points_m(&self) -> &[DVec3] {
+        &self.points_m
+    }
+
+    /// The max correspondence distance (the grid's radius), metres.
+    pub fn max_correspondence_m(&self) -> f64 {
+        self.grid.radius_m()
+    }
+
+    /// Fraction of points with a valid normal.
+    pub fn valid_normal_fraction(&self) -> f64 {
+        self.normals.iter().filter(|n| n.is_some()).count() as f64 / self.points_m.len() as f64
+    }
+}
+
+/// Partial sums of one chunk, all relative to the anchor `a` (the transformed source centroid).
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    count: usize,
+    sum_sq_m2: f64,
+    weight: f64,
+    jtj: [[f64; 6]; 6],
+    jtr: [f64; 6],
+    sum_p: DVec3,
+    sum_q: DVec3,
+    sum_pq: [[f64; 3]; 3],
+}
+
+impl Sums {
+    fn add(&mut self, o: &Sums) {
+        self.count += o.count;
+        self.sum_sq_m2 += o.sum_sq_m2;
+        self.weight += o.weight;
+        for i in 0..6 {
+            self.jtr[i] += o.jtr[i];
+            for j in 0..6 {
+                self.jtj[i][j] += o.jtj[i][j];
+            }
+        }
+        self.sum_p += o.sum_p;
+        self.sum_q += o.sum_q;
+        for i in 0..3 {
+            for j in 0..3 {
+                self.sum_pq[i][j] += o.sum_pq[i][j];
+            }
+        }
+    }
+
+    /// `J^T J += w J^T J`, `J^T r += w J^T r` for one row `J = [(p - a) x n, n]`.
+    fn add_row(&mut self, p_rel: DVec3, n: DVec3, residual: f64, w: f64) {
+        let jac = {
+            let r = p_rel.cross(n);
+            [r.x, r.y, r.z, n.x, n.y, n.z]
+        };
+        for i in 0..6 {
+            self.jtr[i] += w * jac[i] * residual;
+            for j in 0..6 {
+                self.jtj[i][j] += w * jac[i] * jac[j];
+            }
+        }
+    }
+}
+
+fn huber_weight(residual_m: f64, delta_m: Option<f64>) -> f64 {
+    // IRLS weight of the Huber loss: 1 inside the threshold, delta / |r| outside.
+    match delta_m {
+        Some(d) if residual_m.abs() > d => d / residual_m.abs(),
+        _ => 1.0,
+    }
+}
+
+/// Correspondences and sums at `pose`, linearised about `anchor_m`.
+fn gather(
+    source_m: &[DVec3],
+    target: &IcpTarget,
+    nn: &dyn NearestNeighbours,
+    pose: &Pose,
+    anchor_m: DVec3,
+    plane: bool,
+    huber: Option<f64>,
+) -> Result<Sums> {
+    let moved_m: Vec<DVec3> = source_m.par_iter().map(|&p| pose.transform_point(p)).collect();
+    let hits = nn.nearest_indices(&moved_m)?;
+    if hits.len() != moved_m.len() {
+        return Err(Error::Gpu(format!("{} neighbour answers for {} queries", hits.len(), moved_m.len())));
+    }
+    let partials: Vec<Sums> = moved_m
+        .par_chunks(CHUNK_POINTS)
+        .zip(hits.par_chunks(CHUNK_POINTS))
+        .map(|(chunk, chunk_hits)| {
+            let mut s = Sums::default();
+            for (&p_t, &hit) in chunk.iter().zip(chunk_hits) {
+                let Some(index) = hit else { continue };
+                let q = target.points_m[index as usize];
+                let normal = target.normals[index as usize];
+                if plane && normal.is_none() {
+                    continue;
+                }
+                let (p_rel, q_rel) = (p_t - anchor_m, q - anchor_m);
+                // f64 distance whatever the backend (the GPU's f32 answer only picks the index).
+                let distance_sq_m2 = (p_t - q).length_squared();
+                s.count += 1;
+                s.sum_sq_m2 += distance_sq_m2;
+                if let (true, Some(n)) = (plane, normal) {
+                    // Point-to-plane residual r = n . (T p - q); d r / d(omega, v) = [(p - a) x n, n].
+                    let r = n.dot(p_t - q);
+                    let w = huber_weight(r, huber);
+                    s.weight += w;
+                    s.add_row(p_rel, n, r, w);
+                } else {
+                    let w = huber_weight(distance_sq_m2.sqrt(), huber);
+                    s.weight += w;
+                    s.sum_p += w * p_rel;
+                    s.sum_q += w * q_rel;
+                    for (row, pi) in s.sum_pq.iter_mut().zip(p_rel.to_array()) {
+                        for (cell, qj) in row.iter_mut().zip(q_rel.to_array()) {
+                            *cell += w * pi * qj;
+                        }
+                    }
+                    // Point-to-point rows J_k = [(p - a) x e_k, e_k], k = x, y, z (for J^T J only).
+                    for (k, e) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
+                        s.add_row(p_rel, e, (p_t - q)[k], w);
+                    }
+                }
+            }
+            s
+        })
+        .collect();
+    let mut total = Sums::default();
+    for p in &partials {
+        total.add(p);
+    }
+    Ok(total)
+}
+
+/// The step `delta` (applied as `delta * pose`) from the sums, both metrics.
+fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
+    let (rotation, translation_about_anchor) = if plane {
+        // Gauss-Newton: (J^T W J) xi = -J^T W r, xi = (omega, v); truncated pseudo-inverse.
+        let b = s.jtr.map(|x| -x);
+        let (xi, _) = solve_psd(&s.jtj, &b, 1e-12);
+        (rotation_from_rotvec(DVec3::new(xi[0], xi[1], xi[2])), DVec3::new(xi[3], xi[4], xi[5]))
+    } else {
+        // Horn: centred cross-covariance S = sum w p q^T - W p̄ q̄^T; then t = q̄ - R p̄.
+        let (pm, qm) = (s.sum_p / s.weight, s.sum_q / s.weight);
+        let mut cross = s.sum_pq;
+        for i in 0..3 {
+            for j in 0..3 {
+                cross[i][j] -= s.weight * pm[i] * qm[j];
+            }
+        }
+        let r = horn_rotation(&cross);
+        (r, qm - r * pm)
+    };
+    // p'' = R (p' - a) + a + v  =>  delta = (R, a - R a + v).
+    Pose::new(rotation, anchor_m - rotation * anchor_m + translation_about_anchor)
+}
+
+/// Register `source_m` onto `target` starting from `target_from_source_init` (CPU voxel hash).
+pub fn icp(
+    source_m: &[DVec3],
+    target: &IcpTarget,
+    target_from_source_init: Pose,
+    config: &IcpConfig,
+) -> Result<RegistrationResult> {
+    icp_with(source_m, target, &target.grid, target_from_source_init, config)
+}
+
+/// [`icp`] with another nearest-neighbour backend over the same target points and radius
+/// (e.g. the GPU voxel hash, `registration::gpu_nn`).
+pub fn icp_with(
+    source_m: &[DVec3],
+    target: &IcpTarget,
+    nn: &dyn NearestNeighbours,
+    target_from_source_init: Pose,
+    config: &IcpConfig,
+) -> Result<RegistrationResult> {
+    if source_m.is_empty() {
+        return Err(Error::InvalidInput("the source cloud is empty".into()));
+    }
+    if let Some(i) = source_m.iter().position(|p| !p.is_finite()) {
+        return Err(Error::InvalidInput(format!("source point {i} is not finite: {:?}", source_m[i])));
+    }
+    if !target_from_source_init.is_finite() {
+        return Err(Error::InvalidInput("the initial transform is not finite".into()));
+    }
+    let method = match config.method {
+        IcpMethod::PointToPlane if target.valid_normal_fraction() >= config.min_valid_normal_fraction => {
+            IcpMethod::PointToPlane
+        }
+        _ => IcpMethod::PointToPoint,
+    };
+    let plane = method == IcpMethod::PointToPlane;
+    let centroid_m = source_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / source_m.len() as f64;
+    let mut pose = target_from_source_init;
+    let mut converged = false;
+    let mut iterations = 0;
+    while iterations < config.max_iterations {
+        let anchor_m = pose.transform_point(centroid_m);
+        let sums = gather(source_m, target, nn, &pose, anchor_m, plane, config.huber_delta_m)?;
+        if sums.count < config.min_correspondences.max(3) {
+            return Err(Error::Degenerate(format!(
+                "{} correspondences within {} m (need {}) at iteration {iterations}",
+                sums.count,
+                target.grid.radius_m(),
+                config.min_correspondences
+            )));
+        }
+        let delta = step(&sums, anchor_m, plane);
+        let next = delta * pose;
+        if !next.is_finite() {
+            return Err(Error::Degenerate(format!("non-finite ICP step at iteration {iterations}")));
+        }
+        pose = next;
+        iterations += 1;
+        let moved_m = (delta.transform_point(anchor_m) - anchor_m).length();
+        if moved_m < config.convergence_translation_m
+            && delta.rotation.angle_between(DQuat::IDENTITY) < config.convergence_rotation_rad
+        {
+            converged = true;
+            break;
+        }
+    }
+    let anchor_m = pose.transform_point(centroid_m);
+    let last = gather(source_m, target, nn, &pose, anchor_m, plane, None)?;
+    let (values, _) = symmetric_eigen(&last.jtj);
+    let degenerate = values[0].is_nan() || values[0] <= config.degenerate_eigen_ratio * values[5].max(0.0);
+    Ok(RegistrationResult {
+        target_from_source: pose,
+        fitness: last.count as f64 / source_m.len() as f64,
+        inlier_rmse_m: if last.count > 0 { (last.sum_sq_m2 / last.count as f64).sqrt() } else { 0.0 },
+        iterations,
+        correspondences: last.count,
+        converged,
+        degeneracy_min_eigenvalue: values[0],
+        degenerate,
+        method_used: method,
+    })
+}

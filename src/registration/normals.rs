@@ -1,0 +1,115 @@
+//! Normals from the k nearest neighbours (PCA: the covariance's smallest eigenvector), oriented
+//! towards the sensor, plus the shared k-NN helper.
+
+use std::num::NonZero;
+
+use glam::DVec3;
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use rayon::prelude::*;
+
+use super::linalg::symmetric_eigen;
+use crate::{Error, Result};
+
+/// Options of [`estimate_normals`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalConfig {
+    /// Neighbours per point, the point itself included.
+    pub k_neighbours: usize,
+    /// Sensor position in the cloud's frame, metres; normals are flipped to face it.
+    pub sensor_origin_m: DVec3,
+    /// A normal is invalid when `lambda_mid < min_planarity_ratio * lambda_max` (a line or a point).
+    pub min_planarity_ratio: f64,
+}
+
+impl Default for NormalConfig {
+    fn default() -> Self {
+        Self { k_neighbours: 10, sensor_origin_m: DVec3::ZERO, min_planarity_ratio: 1e-6 }
+    }
+}
+
+/// Indices of the `k` nearest points of `points_m` to every point (itself first), sorted by distance.
+pub(crate) fn k_nearest_all(points_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>>> {
+    let k = NonZero::new(k.min(points_m.len()))
+        .ok_or_else(|| Error::InvalidInput("k-nearest neighbours of an empty cloud or with k = 0".into()))?;
+    if let Some(i) = points_m.iter().position(|p| !p.is_finite()) {
+        return Err(Error::InvalidInput(format!("point {i} is not finite: {:?}", points_m[i])));
+    }
+    let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
+    let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&entries)
+        .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
+    Ok(entries
+        .par_iter()
+        .map(|q| tree.query(q).nearest_n::<SquaredEuclidean<f64>>(k).execute().iter().map(|r| r.item).collect())
+        .collect())
+}
+
+/// One normal per point, `None` where the neighbourhood does not define a plane.
+pub fn estimate_normals(points_m: &[DVec3], config: &NormalConfig) -> Result<Vec<Option<DVec3>>> {
+    if config.k_neighbours < 3 {
+        return Err(Error::InvalidInput(format!("normals need k >= 3 neighbours, got {}", config.k_neighbours)));
+    }
+    let neighbours = k_nearest_all(points_m, config.k_neighbours)?;
+    Ok(points_m
+        .par_iter()
+        .zip(&neighbours)
+        .map(|(&p, idx)| normal_from_neighbours(p, idx.iter().map(|&i| points_m[i as usize]), config))
+        .collect())
+}
+
+fn normal_from_neighbours(
+    point_m: DVec3,
+    neighbours_m: impl Iterator<Item = DVec3> + Clone,
+    config: &NormalConfig,
+) -> Option<DVec3> {
+    let count = neighbours_m.clone().count();
+    if count < 3 {
+        return None;
+    }
+    let mean = neighbours_m.clone().fold(DVec3::ZERO, |a, p| a + p) / count as f64;
+    // C = 1/n sum (p - mean)(p - mean)^T
+    let mut c = [[0.0; 3]; 3];
+    for p in neighbours_m {
+        let d = (p - mean).to_array();
+        for i in 0..3 {
+            for j in 0..3 {
+                c[i][j] += d[i] * d[j] / count as f64;
+            }
+        }
+    }
+    let (values, vectors) = symmetric_eigen(&c);
+    if !(values[2] > 0.0 && values[1] >= config.min_planarity_ratio * values[2]) {
+        return None;
+    }
+    let normal = DVec3::from_array(vectors[0]).normalize_or_zero();
+    if normal == DVec3::ZERO || !normal.is_finite() {
+        return None;
+    }
+    // Orient towards the sensor: n . (sensor - p) >= 0.
+    Some(if normal.dot(config.sensor_origin_m - point_m) < 0.0 { -normal } else { normal })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_normal_faces_sensor() {
+        let pts: Vec<DVec3> = (0..100).map(|i| DVec3::new((i % 10) as f64, (i / 10) as f64, -2.0)).collect();
+        let normals = estimate_normals(&pts, &NormalConfig::default()).unwrap_or_default();
+        assert_eq!(normals.len(), 100);
+        for n in normals {
+            let n = n.unwrap_or(DVec3::ZERO);
+            assert!((n - DVec3::Z).length() < 1e-9, "{n:?}");
+        }
+    }
+
+    #[test]
+    fn collinear_and_coincident_neighbourhoods_have_no_normal() {
+        let line: Vec<DVec3> = (0..30).map(|i| DVec3::new(i as f64 * 0.1, 0.0, 0.0)).collect();
+        let normals = estimate_normals(&line, &NormalConfig::default()).unwrap_or_default();
+        assert!(normals.len() == 30 && normals.iter().all(Option::is_none), "{normals:?}");
+        let same = vec![DVec3::ONE; 12];
+        let normals = estimate_normals(&same, &NormalConfig::default()).unwrap_or_default();
+        assert!(normals.len() == 12 && normals.iter().all(Option::is_none));
+    }
+}

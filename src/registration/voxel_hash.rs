@@ -1,0 +1,181 @@
+//! Nearest neighbours within a fixed radius through a voxel hash and a 27-cell scan (KISS-ICP style).
+//!
+//! The layout is the one a WGSL kernel would read: points sorted by cell, and an open-addressing hash
+//! table of cells (key, start, count) with linear probing, all flat arrays built once per target cloud
+//! and kept across ICP iterations.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::{Error, Result};
+
+/// Sentinel of an empty hash slot's `count` (0) and of "no neighbour" (`u32::MAX`).
+pub const NO_NEIGHBOUR: u32 = u32::MAX;
+
+/// The nearest target point to a query, when one lies within the grid's radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbour {
+    /// Index into the target cloud as given to the builder.
+    pub index: u32,
+    /// Squared distance from the query, square metres.
+    pub distance_sq_m2: f64,
+}
+
+/// A nearest-neighbour backend for ICP: per query, the nearest target index within the radius.
+pub trait NearestNeighbours: Sync {
+    /// One answer per query, in query order.
+    fn nearest_indices(&self, queries_m: &[DVec3]) -> Result<Vec<Option<u32>>>;
+}
+
+impl NearestNeighbours for VoxelHashGrid {
+    fn nearest_indices(&self, queries_m: &[DVec3]) -> Result<Vec<Option<u32>>> {
+        Ok(queries_m.par_iter().map(|&q| self.nearest(q).map(|n| n.index)).collect())
+    }
+}
+
+/// A voxel hash over a target cloud with cell edge = search radius, so a 27-cell scan is exhaustive.
+#[derive(Debug, Clone)]
+pub struct VoxelHashGrid {
+    radius_m: f64,
+    /// `capacity - 1`, capacity a power of two.
+    mask: u32,
+    slot_key: Vec<[i32; 3]>,
+    slot_start: Vec<u32>,
+    /// Points in the cell; 0 marks an empty slot.
+    slot_count: Vec<u32>,
+    sorted_points_m: Vec<DVec3>,
+    sorted_index: Vec<u32>,
+}
+
+/// Spatial hash of a cell key (Teschner et al. 2003, "Optimized Spatial Hashing", eq. 1).
+pub fn cell_hash(key: [i32; 3]) -> u32 {
+    (key[0] as u32).wrapping_mul(73_856_093)
+        ^ (key[1] as u32).wrapping_mul(19_349_663)
+        ^ (key[2] as u32).wrapping_mul(83_492_791)
+}
+
+fn cell_of(point: DVec3, radius_m: f64) -> [i32; 3] {
+    let c = (point / radius_m).floor();
+    [c.x as i32, c.y as i32, c.z as i32]
+}
+
+impl VoxelHashGrid {
+    /// Build over `target_m`, answering queries within `radius_m` (the max correspondence distance).
+    pub fn new(target_m: &[DVec3], radius_m: f64) -> Result<Self> {
+        if !(radius_m.is_finite() && radius_m > 0.0) {
+            return Err(Error::InvalidInput(format!("search radius must be positive and finite, got {radius_m} m")));
+        }
+        if target_m.len() >= NO_NEIGHBOUR as usize {
+            return Err(Error::InvalidInput(format!("{} points exceed the u32 index range", target_m.len())));
+        }
+        let limit = i32::MAX as f64 / 2.0;
+        if let Some(i) = target_m.iter().position(|p| !p.is_finite() || (*p / radius_m).abs().max_element() > limit) {
+            return Err(Error::InvalidInput(format!(
+                "target point {i} is not finite or too far out: {:?}",
+                target_m[i]
+            )));
+        }
+        let mut keyed: Vec<([i32; 3], u32)> =
+            target_m.iter().enumerate().map(|(i, &p)| (cell_of(p, radius_m), i as u32)).collect();
+        keyed.sort_unstable();
+        let sorted_points_m = keyed.iter().map(|&(_, i)| target_m[i as usize]).collect();
+        let sorted_index = keyed.iter().map(|&(_, i)| i).collect();
+        let mut cells: Vec<([i32; 3], u32, u32)> = Vec::new();
+        for (pos, &(key, _)) in keyed.iter().enumerate() {
+            match cells.last_mut() {
+                Some(last) if last.0 == key => last.2 += 1,
+                _ => cells.push((key, pos as u32, 1)),
+            }
+        }
+        let capacity = (2 * cells.len()).max(16).next_power_of_two();
+        let mask = (capacity - 1) as u32;
+        let mut grid = Self {
+            radius_m,
+            mask,
+            slot_key: vec![[0; 3]; capacity],
+            slot_start: vec![0; capacity],
+            slot_count: vec![0; capacity],
+            sorted_points_m,
+            sorted_index,
+        };
+        for (key, start, count) in cells {
+            let mut slot = cell_hash(key) & mask;
+            while grid.slot_count[slot as usize] != 0 {
+                slot = (slot + 1) & mask;
+            }
+            grid.slot_key[slot as usize] = key;
+            grid.slot_start[slot as usize] = start;
+            grid.slot_count[slot as usize] = count;
+        }
+        Ok(grid)
+    }
+
+    /// The search radius (= cell edge), metres.
+    pub fn radius_m(&self) -> f64 {
+        self.radius_m
+    }
+
+    /// Number of target points.
+    pub fn len(&self) -> usize {
+        self.sorted_index.len()
+    }
+
+    /// True when the grid holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.sorted_index.is_empty()
+    }
+
+    /// `(start, count)` of a cell's run in the sorted arrays, when the cell is occupied.
+    fn find_cell(&self, key: [i32; 3]) -> Option<(usize, usize)> {
+        let mut slot = cell_hash(key) & self.mask;
+        // Linear probing ends at an empty slot; the table is at most half full, so this terminates.
+        loop {
+            let count = self.slot_count[slot as usize];
+            if count == 0 {
+                return None;
+            }
+            if self.slot_key[slot as usize] == key {
+                return Some((self.slot_start[slot as usize] as usize, count as usize));
+            }
+            slot = (slot + 1) & self.mask;
+        }
+    }
+
+    /// Nearest target point with `|q - p|^2 <= radius^2`; ties go to the smaller target index.
+    pub fn nearest(&self, query_m: DVec3) -> Option<Neighbour> {
+        if !query_m.is_finite() {
+            return None;
+        }
+        let limit = i32::MAX as f64 / 2.0;
+        if (query_m / self.radius_m).abs().max_element() > limit {
+            return None;
+        }
+        let centre = cell_of(query_m, self.radius_m);
+        let radius_sq_m2 = self.radius_m * self.radius_m;
+        let mut best_index = NO_NEIGHBOUR;
+        let mut best_sq_m2 = f64::INFINITY;
+        // The fixed 27-cell scan: dx, dy, dz in {-1, 0, 1}.
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let key = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
+                    let Some((start, count)) = self.find_cell(key) else { continue };
+                    for k in start..start + count {
+                        let d_sq = (query_m - self.sorted_points_m[k]).length_squared();
+                        let index = self.sorted_index[k];
+                        if d_sq <= radius_sq_m2 && (d_sq < best_sq_m2 || (d_sq == best_sq_m2 && index < best_index)) {
+                            best_sq_m2 = d_sq;
+                            best_index = index;
+                        }
+                    }
+                }
+            }
+        }
+        (best_index != NO_NEIGHBOUR).then_some(Neighbour { index: best_index, distance_sq_m2: best_sq_m2 })
+    }
+
+    /// [`Self::nearest`] for every query, in query order (rayon; each answer is independent).
+    pub fn nearest_all(&self, queries_m: &[DVec3]) -> Vec<Option<Neighbour>> {
+        queries_m.par_iter().map(|&q| self.nearest(q)).collect()
+    }
+}
