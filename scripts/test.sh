@@ -5,4 +5,9 @@ cd "$(dirname "$0")/.."
 bash scripts/ensure_vulkan.sh
 export GEORAY_DATA="${GEORAY_DATA:-$(pwd)/../shared/data}"
 [ -d "$GEORAY_DATA" ] || unset GEORAY_DATA
+# Mesa's Vulkan WSI complains on every device creation when this is unset (headless machines).
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  export XDG_RUNTIME_DIR="${TMPDIR:-/tmp}/georay-xdg-$(id -u)"
+  mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
+fi
 cargo test --workspace --release "$@"
