@@ -12,6 +12,26 @@ pub enum SceneKind {
     Plots,
 }
 
+/// Which platform surveys the plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum PlotsPlatform {
+    /// A UAV 20 m above the field at 4 m/s.
+    Uav,
+    /// A high-clearance tractor along an alley at 1.5 m/s, sensors 3 m up.
+    Tractor,
+}
+
+impl PlotsPlatform {
+    /// Name written to the project file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Uav => "uav",
+            Self::Tractor => "tractor",
+        }
+    }
+}
+
 /// Everything `georay sim` can vary. `Default` is the demo's small corridor.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimConfig {
@@ -45,6 +65,8 @@ pub struct SimConfig {
     pub start_time_s: f64,
     /// Days after planting (plots scene).
     pub days_after_planting: f64,
+    /// Platform of the plots scene (the corridor is always driven by the MMS car).
+    pub plots_platform: PlotsPlatform,
 }
 
 impl Default for SimConfig {
@@ -65,6 +87,7 @@ impl Default for SimConfig {
             origin_lat_lon_h: [45.0, 7.0, 250.0],
             start_time_s: 302_400.0,
             days_after_planting: 30.0,
+            plots_platform: PlotsPlatform::Uav,
         }
     }
 }

@@ -7,7 +7,7 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::camera_render::{render_image, PixelRays};
-use super::config::{SceneKind, SimConfig};
+use super::config::{PlotsPlatform, SceneKind, SimConfig};
 use super::corridor::build_corridor;
 use super::imu::{imu_csv, simulate_imu, ImuNoise};
 use super::lidar::{simulate_revolution, LidarNoise};
@@ -71,7 +71,11 @@ pub fn build_world(cfg: &SimConfig) -> World {
         SceneKind::Plots => {
             let pcfg = cfg.plots_config();
             let y_mid = 0.5 * (f64::from(pcfg.ranges) * (pcfg.plot_size_m[1] + pcfg.alley_m) - pcfg.alley_m);
-            let motion = Motion::uav(cfg.start_time_s, y_mid, 20.0);
+            let motion = match cfg.plots_platform {
+                PlotsPlatform::Uav => Motion::uav(cfg.start_time_s, y_mid, 20.0),
+                // Along the first alley between plot ranges.
+                PlotsPlatform::Tractor => Motion::tractor(cfg.start_time_s, pcfg.plot_size_m[1] + 0.5 * pcfg.alley_m),
+            };
             let (cameras, lidars) = nadir_rig(w, h);
             let duration = ((cfg.length_m + 5.0) / motion.speed_mps).max(1.0);
             World {

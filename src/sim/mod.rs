@@ -16,5 +16,5 @@ pub mod rig;
 pub mod scene;
 pub mod truth;
 
-pub use config::{SceneKind, SimConfig};
+pub use config::{PlotsPlatform, SceneKind, SimConfig};
 pub use generate::{build_world, generate, SimSummary, World};

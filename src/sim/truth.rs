@@ -82,7 +82,7 @@ fn mounting_spec(m: &Mounting) -> MountingSpec {
 pub fn write_project(world: &World, cfg: &SimConfig, out_dir: &Path, lidar_files: &[PathBuf]) -> Result<PathBuf> {
     let (name, platform) = match cfg.scene {
         SceneKind::Corridor => ("sim_corridor", "mms_car"),
-        SceneKind::Plots => ("sim_plots", "uav"),
+        SceneKind::Plots => ("sim_plots", cfg.plots_platform.name()),
     };
     let project = Project {
         datasets: vec![Dataset { name: name.into(), platform: platform.into(), date: "2026-06-01".into() }],

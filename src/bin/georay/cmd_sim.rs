@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use georay::sim::{generate, SceneKind, SimConfig};
+use georay::sim::{generate, PlotsPlatform, SceneKind, SimConfig};
 
 /// Arguments of `georay sim`.
 #[derive(clap::Args)]
@@ -10,6 +10,9 @@ pub struct Args {
     /// World to build.
     #[arg(long, value_enum, default_value = "corridor")]
     scene: SceneKind,
+    /// Platform over the plots (the corridor is driven by the MMS car).
+    #[arg(long, value_enum, default_value = "uav")]
+    platform: PlotsPlatform,
     /// Corridor or field length, metres.
     #[arg(long, default_value_t = 120.0)]
     length_m: f64,
@@ -67,6 +70,7 @@ impl Args {
             imu_noise: !self.no_imu_noise,
             kitti_sequence: !self.no_kitti,
             days_after_planting: self.days_after_planting,
+            plots_platform: self.platform,
             ..SimConfig::default()
         })
     }
