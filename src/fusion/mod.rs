@@ -1,5 +1,10 @@
 //! Fusion of the 3D and 2D modalities through the sensor model: projection, later colorization,
 //! backprojection queries and multi-ray intersection.
 
+pub mod backproject;
+pub mod depth_map;
+pub mod image_catalog;
+pub mod intersect;
 pub mod projection;
+pub mod qc;
 pub mod sensors;

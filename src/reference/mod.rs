@@ -2,3 +2,4 @@
 
 pub mod nearest;
 pub mod project_points;
+pub mod splat_depth;

@@ -1,8 +1,10 @@
 //! The `georay` command line: inspect files, report the GPU, run the synthetic demo.
 
+mod cmd_backproject;
 mod cmd_demo;
 mod cmd_gpu_info;
 mod cmd_inspect;
+mod cmd_intersect;
 mod cmd_register;
 mod cmd_sim;
 mod progress;
@@ -32,6 +34,10 @@ enum Command {
     GpuInfo(cmd_gpu_info::Args),
     /// Register two point clouds (multi-scale ICP) and print target_from_source.
     Register(cmd_register::Args),
+    /// Every image that sees a 3D point, nearest first, with pixels (and a marked snapshot).
+    Backproject(cmd_backproject::Args),
+    /// Least-squares intersection of pixel measurements in two or more images.
+    Intersect(cmd_intersect::Args),
 }
 
 /// Print a line on stdout; a closed pipe (`georay inspect f | head`) ends output quietly instead
@@ -56,6 +62,8 @@ fn main() -> ExitCode {
         Command::Inspect(args) => cmd_inspect::run(args),
         Command::GpuInfo(args) => cmd_gpu_info::run(args),
         Command::Register(args) => cmd_register::run(args),
+        Command::Backproject(args) => cmd_backproject::run(args),
+        Command::Intersect(args) => cmd_intersect::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

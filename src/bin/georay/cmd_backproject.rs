@@ -1,0 +1,80 @@
+//! `georay backproject PROJECT.toml --point X,Y,Z`: every image that sees a 3D point, nearest first.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use glam::DVec3;
+
+use georay::fusion::backproject::{backproject_in, write_snapshot, BackprojectOptions};
+use georay::fusion::image_catalog::ImageCatalog;
+use georay::fusion::sensors::project_trajectory;
+use georay::project::Project;
+
+/// Arguments of `georay backproject`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Project file (TOML).
+    project: PathBuf,
+    /// The point in the mapping frame, metres: X,Y,Z.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    point: DVec3,
+    /// Only images whose centre is within this distance of the point, metres.
+    #[arg(long, default_value_t = 100.0)]
+    max_range_m: f64,
+    /// Write a PNG of the nearest image with the point marked (magenta).
+    #[arg(long)]
+    snapshot: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_point(text: &str) -> Result<DVec3, String> {
+    let values: Vec<f64> =
+        text.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+    match values.as_slice() {
+        &[x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(DVec3::new(x, y, z)),
+        _ => Err(format!("expected three finite numbers X,Y,Z, got '{text}'")),
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let project = Project::load(&args.project)?;
+    let trajectory = project_trajectory(&project)?;
+    let catalog = ImageCatalog::from_project(&project, &trajectory)?;
+    let options = BackprojectOptions { max_range_m: args.max_range_m, ..Default::default() };
+    let result = backproject_in(&catalog, args.point, &options)?;
+    if let (Some(out), Some(hit)) = (&args.snapshot, result.hits.first()) {
+        let camera = catalog.camera_of(hit.image_index).context("hit names no camera")?;
+        let image_path = camera.images_dir.join(&hit.image);
+        write_snapshot(&image_path, hit.pixel, out)
+            .with_context(|| format!("cannot write snapshot of {}", image_path.display()))?;
+    }
+    if args.json {
+        return crate::emit(&serde_json::to_string_pretty(&result)?);
+    }
+    let p = result.point_in_world;
+    crate::emit(&format!(
+        "point ({:.3}, {:.3}, {:.3}): seen in {} of {} images within {} m ({} images in the project)",
+        p.x,
+        p.y,
+        p.z,
+        result.hits.len(),
+        result.candidate_images,
+        args.max_range_m,
+        result.total_images
+    ))?;
+    for hit in &result.hits {
+        crate::emit(&format!(
+            "  {}/{}  t={:.3} s  pixel ({:.2}, {:.2})  distance {:.2} m",
+            hit.camera, hit.image, hit.time_s, hit.pixel.x, hit.pixel.y, hit.distance_m
+        ))?;
+    }
+    if result.hits.is_empty() {
+        crate::emit("  no image sees this point")?;
+    }
+    if let (Some(out), false) = (&args.snapshot, result.hits.is_empty()) {
+        crate::emit(&format!("snapshot: {}", out.display()))?;
+    }
+    Ok(())
+}
