@@ -19,10 +19,18 @@ fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
     assert!(index["backend"].as_str().unwrap().starts_with("gpu"), "{index}");
     assert!(index["lidar_points"].as_u64().unwrap() > 1_000_000, "{index}");
     assert!(index["images"].as_u64().unwrap() >= 30, "3 cameras at 1 Hz over ~10 s: {index}");
-    let drawn = index["points_projected_into_overlay"].as_u64().unwrap();
+    let drawn = index["overlay"]["points_drawn"].as_u64().unwrap();
     assert!(drawn > 10_000, "points on the overlay: {drawn}");
-    let overlay = image::open(index["overlay_png"].as_str().unwrap()).expect("overlay PNG decodes").to_rgb8();
+    let overlay = image::open(index["overlay"]["png"].as_str().unwrap()).expect("overlay PNG decodes").to_rgb8();
     assert_eq!(overlay.dimensions(), (640, 400));
+    // ICP of two consecutive simulated scans recovers their true relative pose.
+    let reg = &index["registration"];
+    assert!(reg["error_m"].as_f64().unwrap() < 0.05, "ICP error: {reg}");
+    assert!(reg["error_deg"].as_f64().unwrap() < 0.5, "ICP error: {reg}");
+    // The demo's calibration is the true one: QC agreement is sub-pixel.
+    let qc = &index["calibration_qc"];
+    assert!(qc["observations"].as_u64().unwrap() > 10, "{qc}");
+    assert!(qc["mean_error_px"].as_f64().unwrap() < 0.5, "{qc}");
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
     assert_eq!(on_disk, index, "index.json matches the printed summary");

@@ -7,6 +7,7 @@ mod cmd_inspect;
 mod cmd_intersect;
 mod cmd_register;
 mod cmd_sim;
+mod demo_steps;
 mod progress;
 
 use std::process::ExitCode;

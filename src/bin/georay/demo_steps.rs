@@ -1,0 +1,131 @@
+//! The demo's steps after simulation: each runs one capability on the simulated corridor and
+//! returns a small JSON-able record of what it did and where it wrote.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use georay::fusion::projection::project_world_points;
+use georay::fusion::qc::{sim_calibration_qc, QcOptions};
+use georay::fusion::sensors::{camera_from_spec, image_camera_from_world, project_trajectory};
+use georay::gpu::GpuContext;
+use georay::io::{open_point_cloud, read_kitti_bin, write_atomically};
+use georay::kernels::project_points::ProjectPointsPipeline;
+use georay::project::Project;
+use georay::registration::{register_on, MultiScaleConfig};
+use serde::Serialize;
+
+/// Seconds of LiDAR data either side of the image time drawn in the overlay (the whole drive
+/// would bury the picture under points the camera cannot see).
+const OVERLAY_WINDOW_S: f64 = 1.0;
+
+/// Scans of the KITTI-format sequence registered by the ICP step (10 Hz: 0.1 s apart).
+const ICP_SCANS: (usize, usize) = (40, 41);
+
+#[derive(Serialize)]
+pub struct OverlayStep {
+    pub png: PathBuf,
+    pub image: String,
+    pub points_drawn: usize,
+    pub projection_s: f64,
+}
+
+/// Project the first LiDAR's points near the image time into the middle image of the first
+/// camera; draw them coloured by depth.
+pub fn overlay(project_path: &Path, out: &Path, gpu: Option<&GpuContext>) -> anyhow::Result<OverlayStep> {
+    let project = Project::load(project_path)?;
+    let trajectory = project_trajectory(&project)?;
+    let cam_spec = project.cameras.first().context("project has no camera")?;
+    let camera = camera_from_spec(&cam_spec.name, &cam_spec.model)?;
+    let times = cam_spec.read_image_times()?;
+    let image_time = times.get(times.len() / 2).context("camera has no images")?;
+    let camera_from_world = image_camera_from_world(&trajectory, cam_spec, image_time.time_s)?;
+    let lidar = project.lidars.first().context("project has no LiDAR")?;
+    let mut points = Vec::new();
+    for path in &lidar.paths {
+        let mut reader = open_point_cloud(path)?;
+        while let Some(chunk) = reader.next_chunk(1 << 20)? {
+            let times = chunk.gps_time_s.as_deref().context("LiDAR file has no GPS time")?;
+            let near = |t: f64| (t - image_time.time_s).abs() <= OVERLAY_WINDOW_S;
+            points.extend(chunk.positions_m.iter().zip(times).filter(|(_, t)| near(**t)).map(|(p, _)| *p));
+        }
+    }
+    let t0 = Instant::now();
+    let pipeline = gpu.map(ProjectPointsPipeline::new).transpose()?;
+    let projected = project_world_points(gpu.zip(pipeline.as_ref()), &camera, &camera_from_world, &points)?;
+    let projection_s = t0.elapsed().as_secs_f64();
+    let image_path = cam_spec.images.join(&image_time.image);
+    let mut img = image::open(&image_path).with_context(|| format!("cannot read {}", image_path.display()))?.to_rgb8();
+    let points_drawn = georay::report::overlay::draw_depth_dots(&mut img, &projected, 2.0, 50.0, 2);
+    let png = out.join(format!("overlay_{}_{}", cam_spec.name, image_time.image));
+    write_atomically(&png, |f| {
+        img.write_to(f, image::ImageFormat::Png).map_err(|e| georay::Error::io(&png, std::io::Error::other(e)))
+    })?;
+    Ok(OverlayStep { png, image: format!("{}/{}", cam_spec.name, image_time.image), points_drawn, projection_s })
+}
+
+#[derive(Serialize)]
+pub struct IcpStep {
+    pub source_scan: PathBuf,
+    pub target_scan: PathBuf,
+    pub error_m: f64,
+    pub error_deg: f64,
+    pub true_step_m: f64,
+    pub fitness: f64,
+    pub converged: bool,
+    pub registration_s: f64,
+}
+
+/// Register two consecutive scans of the simulated KITTI sequence (sensor frame, motion
+/// distorted as real scans are) and compare with the true relative pose of their start times.
+pub fn icp(dataset: &Path, gpu: Option<&GpuContext>) -> anyhow::Result<IcpStep> {
+    let seq = dataset.join("kitti/vlp16");
+    let poses = georay::trajectory::kitti::read_kitti(&seq.join("poses.txt"), None)?;
+    let (t, s) = ICP_SCANS;
+    anyhow::ensure!(poses.len() > s, "sequence has only {} scans", poses.len());
+    let scan = |i: usize| seq.join("velodyne").join(format!("{i:06}.bin"));
+    let (target, _) = read_kitti_bin(&scan(t))?;
+    let (source, _) = read_kitti_bin(&scan(s))?;
+    let t0 = Instant::now();
+    let result = register_on(
+        &source.positions_m,
+        &target.positions_m,
+        georay::geometry::Pose::IDENTITY,
+        &MultiScaleConfig::default(),
+        gpu,
+    )?;
+    let registration_s = t0.elapsed().as_secs_f64();
+    let truth = poses.poses()[t].inverse() * poses.poses()[s];
+    let delta = truth.inverse() * result.target_from_source;
+    Ok(IcpStep {
+        source_scan: scan(s),
+        target_scan: scan(t),
+        error_m: delta.translation.length(),
+        error_deg: delta.rotation.to_axis_angle().1.abs().to_degrees(),
+        true_step_m: truth.translation.length(),
+        fitness: result.fitness,
+        converged: result.converged,
+        registration_s,
+    })
+}
+
+#[derive(Serialize)]
+pub struct QcStep {
+    pub report: PathBuf,
+    pub observations: usize,
+    pub mean_error_px: f64,
+    pub max_error_px: f64,
+}
+
+/// Calibration QC of the delivered project against the simulator's truth (lane-marking corners).
+pub fn qc(project_path: &Path, out: &Path) -> anyhow::Result<QcStep> {
+    let report = sim_calibration_qc(project_path, &QcOptions::default())?;
+    let path = out.join("qc_report.json");
+    report.write_json(&path)?;
+    Ok(QcStep {
+        report: path,
+        observations: report.observations,
+        mean_error_px: report.mean_error_px,
+        max_error_px: report.max_error_px,
+    })
+}
