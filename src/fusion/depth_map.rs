@@ -32,16 +32,18 @@ pub struct DepthMap {
 /// LiDAR's range noise, the splat's footprint on slanted surfaces and f32 rounding do.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DepthTolerance {
-    /// Range-independent part, metres. Default 0.10 m (a few times a VLP-16's ~3 cm range noise).
+    /// Range-independent part, metres. Default 0.20 m (several times a VLP-16's ~3 cm range noise).
     pub absolute_m: f64,
-    /// Fraction of the point's depth. Default 0.02 (2 %: 1 m at 50 m; covers grazing surfaces
-    /// where a (2r+1)^2 splat spans several centimetres of depth).
+    /// Fraction of the point's depth. Default 0.05 (5 %: 2.5 m at 50 m), for grazing surfaces
+    /// (road) where a (2r+1)^2 splat spans a lot of depth. Measured on the simulated corridor
+    /// (splat radius 3 px): 0.10 m + 2 % hid 28 % of the points from every camera; 0.20 m + 5 %
+    /// leaves 17 % uncoloured with 0.7 % painted through.
     pub relative: f64,
 }
 
 impl Default for DepthTolerance {
     fn default() -> Self {
-        Self { absolute_m: 0.10, relative: 0.02 }
+        Self { absolute_m: 0.20, relative: 0.05 }
     }
 }
 

@@ -2,6 +2,9 @@
 //! backprojection queries and multi-ray intersection.
 
 pub mod backproject;
+pub mod colorize;
+pub mod colorize_blend;
+pub mod colorize_images;
 pub mod depth_map;
 pub mod image_catalog;
 pub mod intersect;

@@ -183,7 +183,7 @@ fn pole_hides_the_wall_behind_it_within_tolerance() {
     assert!((f64::from(d) - 20.0).abs() < 0.05, "wall depth {d}");
     assert_eq!(map.depth_at(-3.0, 10.0), None);
     assert!(!map.is_visible(-3.0, 10.0, 1.0, &tol), "outside the image");
-    assert!((tol.at_m(50.0) - 1.10).abs() < 1e-12, "default tolerance 0.10 m + 2 %");
+    assert!((tol.at_m(50.0) - 2.70).abs() < 1e-12, "default tolerance 0.20 m + 5 %");
 }
 
 #[test]

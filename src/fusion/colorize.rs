@@ -1,0 +1,262 @@
+//! Streaming colorization: LAS/LAZ in, per image depth-tested bilinear colour, LAS/LAZ out with RGB.
+//!
+//! Per chunk of points (bounded memory whatever the corridor length): candidate images by time
+//! window, then per image (ascending id) project the chunk and its neighbours, splat their depth map,
+//! keep the chunk's points that are in view, unmasked and not behind the map (DepthTolerance), sample
+//! the image bilinearly and feed [`PointColor`] under the policy. Occluders scanned in the previous or
+//! next chunk count, as the depth map is built from all three.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::time::Instant;
+
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::colorize_blend::{ColorPolicy, Observation, PointColor};
+use super::colorize_images::{ImageCache, ImageCatalogue};
+use super::depth_map::{splat_projected, DepthTolerance};
+use super::projection::project_world_points;
+use crate::gpu::GpuContext;
+use crate::io::{
+    open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
+};
+use crate::kernels::splat_depth::SplatDepthPipeline;
+use crate::project::Project;
+use crate::{Backend, Error, Result};
+
+/// Name of the per-point extra-bytes field holding the chosen image id (u32::MAX = uncoloured).
+pub const IMAGE_ID_FIELD: &str = "image_id";
+/// Name of the per-point extra-bytes field holding how many images saw the point (u16).
+pub const VIEW_COUNT_FIELD: &str = "view_count";
+
+/// Colorize options; `Default` is what `georay colorize` uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColorizeOptions {
+    /// Image choice / blend policy.
+    pub policy: ColorPolicy,
+    /// Kernel backend for projection and depth splatting.
+    pub backend: Backend,
+    /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
+    pub chunk_points: usize,
+    /// Images within this many seconds of a chunk's time span are candidates.
+    pub time_window_s: f64,
+    /// Depth-map splat radius: each point covers (2r+1)^2 pixels so sparse scan lines close up.
+    pub splat_radius_px: u32,
+    /// How far behind the depth map a point may be and still be seen.
+    pub depth_tolerance: DepthTolerance,
+    /// false = naive projection without occlusion test (for comparisons only: paints through).
+    pub depth_test: bool,
+    /// Scale each image to the same mean luminance before sampling.
+    pub normalize_exposure: bool,
+}
+
+impl Default for ColorizeOptions {
+    fn default() -> Self {
+        Self {
+            policy: ColorPolicy::default(),
+            backend: Backend::Auto,
+            chunk_points: 1 << 20,
+            time_window_s: 2.0,
+            splat_radius_px: 3,
+            depth_tolerance: DepthTolerance::default(),
+            depth_test: true,
+            normalize_exposure: false,
+        }
+    }
+}
+
+/// What a colorize run did (`--json`).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ColorizeSummary {
+    pub points_in: u64,
+    pub points_coloured: u64,
+    /// Points no image saw: RGB 0, image_id u32::MAX, view_count 0.
+    pub points_uncoloured: u64,
+    pub images_in_project: u64,
+    /// Images that saw at least one point.
+    pub images_used: u64,
+    /// Images skipped because they could not be decoded or had the wrong size (warned).
+    pub images_undecodable: u64,
+    /// Images skipped because their time is outside the trajectory (warned).
+    pub images_outside_trajectory: u64,
+    /// Chunks with no candidate image in their time window.
+    pub chunks_without_images: u64,
+    pub chunks: u64,
+    /// Point-in-image visibility tests (in view of a candidate image).
+    pub visibility_tests: u64,
+    pub elapsed_s: f64,
+    pub points_per_s: f64,
+    pub visibility_tests_per_s: f64,
+    /// "gpu" or "cpu".
+    pub backend: String,
+    pub policy: ColorPolicy,
+    pub depth_test: bool,
+}
+
+/// Colorize `input` (LAS/LAZ or any point format georay reads) with `project`'s images into
+/// `output` (.las/.laz, written atomically). `progress(points_done, points_total)` is called per chunk.
+pub fn colorize_file(
+    project: &Project,
+    input: &Path,
+    output: &Path,
+    options: &ColorizeOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<ColorizeSummary> {
+    let started = Instant::now();
+    if options.chunk_points == 0 || options.time_window_s.is_nan() || options.time_window_s < 0.0 {
+        return Err(Error::InvalidInput("chunk_points must be > 0 and time_window_s >= 0".into()));
+    }
+    let trajectory = super::sensors::project_trajectory(project)?;
+    let catalogue = ImageCatalogue::from_project(project, &trajectory)?;
+    let ctx = GpuContext::resolve(options.backend)?;
+    let pipeline = ctx.as_ref().map(SplatDepthPipeline::new).transpose()?;
+    let gpu = ctx.as_ref().zip(pipeline.as_ref());
+    let mut reader = open_point_cloud(input)?;
+    let total = reader.point_count();
+    let write_options = LasWriteOptions {
+        gps_time_type: reader.las_info().map(|i| i.gps_time_type).unwrap_or(LasWriteOptions::default().gps_time_type),
+        extra_fields: vec![
+            ExtraFieldSpec {
+                name: IMAGE_ID_FIELD.into(),
+                data_type: ExtraType::U32,
+                description: "colour image (u32::MAX = none)".into(),
+            },
+            ExtraFieldSpec {
+                name: VIEW_COUNT_FIELD.into(),
+                data_type: ExtraType::U16,
+                description: "images seeing the point".into(),
+            },
+        ],
+        ..LasWriteOptions::default()
+    };
+    let mut writer = LasWriter::create(output, write_options)?;
+    let mut run = Run {
+        catalogue: &catalogue,
+        cache: ImageCache::default(),
+        options,
+        gpu,
+        used: BTreeSet::new(),
+        summary: ColorizeSummary::default(),
+    };
+    run.summary.images_in_project = catalogue.images.len() as u64 + catalogue.images_outside_trajectory;
+    run.summary.images_outside_trajectory = catalogue.images_outside_trajectory;
+    let mut prev: Option<PointChunk> = None;
+    let mut cur = reader.next_chunk(options.chunk_points)?;
+    while let Some(chunk) = cur {
+        let next = reader.next_chunk(options.chunk_points)?;
+        let coloured = run.colour_chunk(prev.as_ref(), &chunk, next.as_ref())?;
+        writer.write_chunk(&coloured)?;
+        run.summary.points_in += chunk.len() as u64;
+        progress(run.summary.points_in, total);
+        prev = Some(chunk);
+        cur = next;
+    }
+    writer.finish()?;
+    let mut s = run.summary;
+    s.images_used = run.used.len() as u64;
+    s.images_undecodable = run.cache.undecodable_count();
+    s.points_uncoloured = s.points_in - s.points_coloured;
+    s.elapsed_s = started.elapsed().as_secs_f64();
+    s.points_per_s = s.points_in as f64 / s.elapsed_s.max(1e-9);
+    s.visibility_tests_per_s = s.visibility_tests as f64 / s.elapsed_s.max(1e-9);
+    s.backend = if gpu.is_some() { "gpu" } else { "cpu" }.into();
+    s.policy = options.policy;
+    s.depth_test = options.depth_test;
+    Ok(s)
+}
+
+struct Run<'a> {
+    catalogue: &'a ImageCatalogue,
+    cache: ImageCache,
+    options: &'a ColorizeOptions,
+    gpu: Option<(&'a GpuContext, &'a SplatDepthPipeline)>,
+    used: BTreeSet<u32>,
+    summary: ColorizeSummary,
+}
+
+fn time_span_s(chunk: &PointChunk) -> Option<(f64, f64)> {
+    let times = chunk.gps_time_s.as_ref()?;
+    let (lo, hi) = times
+        .iter()
+        .filter(|t| t.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
+    (lo <= hi).then_some((lo, hi))
+}
+
+impl Run<'_> {
+    fn colour_chunk(
+        &mut self,
+        prev: Option<&PointChunk>,
+        cur: &PointChunk,
+        next: Option<&PointChunk>,
+    ) -> Result<PointChunk> {
+        self.summary.chunks += 1;
+        let prev_len = prev.map_or(0, PointChunk::len);
+        let context: Vec<DVec3> =
+            prev.into_iter().chain([cur]).chain(next).flat_map(|c| c.positions_m.iter().copied()).collect();
+        let span = time_span_s(cur);
+        let candidates = self.catalogue.candidates(span, self.options.time_window_s);
+        if candidates.is_empty() {
+            self.summary.chunks_without_images += 1;
+            tracing::warn!(chunk = self.summary.chunks, "no image timestamp within the chunk's time window");
+        }
+        self.cache.retain(&candidates);
+        let mut colours = vec![PointColor::default(); cur.len()];
+        let (o, tol) = (self.options, self.options.depth_tolerance);
+        for id in candidates {
+            let Some(im) = self.catalogue.images.get(id as usize) else { continue };
+            let camera = &self.catalogue.cameras[im.camera_index];
+            let mask = self.catalogue.masks[im.camera_index].as_ref();
+            let project_gpu = self.gpu.map(|(c, p)| (c, p.project_pipeline()));
+            let projected = project_world_points(project_gpu, camera, &im.camera_from_world, &context)?;
+            let cur_proj = &projected[prev_len..prev_len + cur.len()];
+            // Frustum test before decoding: skip images none of the chunk's points fall in.
+            if !cur_proj.iter().any(|p| p.code == 0) {
+                continue;
+            }
+            let Some(img) = self.cache.get(self.catalogue, id, o.normalize_exposure) else { continue };
+            let depth = if o.depth_test {
+                Some(splat_projected(self.gpu, camera, &projected, o.splat_radius_px)?)
+            } else {
+                None
+            };
+            let times = cur.gps_time_s.as_deref();
+            let (tests, seen) = colours
+                .par_iter_mut()
+                .zip(cur_proj.par_iter())
+                .enumerate()
+                .map(|(i, (pc, p))| {
+                    if p.code != 0 {
+                        return (0u64, 0u64);
+                    }
+                    let (u, v, d) = (f64::from(p.u_px), f64::from(p.v_px), f64::from(p.depth_m));
+                    let unmasked = mask.is_none_or(|m| m.allows(p.u_px, p.v_px));
+                    if !unmasked || depth.as_ref().is_some_and(|dm| !dm.is_visible(u, v, d, &tol)) {
+                        return (1, 0);
+                    }
+                    let in_camera = im.camera_from_world.transform_point(cur.positions_m[i]);
+                    let range_m = in_camera.length();
+                    let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
+                    let time_gap_s = times.map(|t| (t[i] - im.time_s).abs());
+                    let rgb = img.sample_bilinear(p.u_px, p.v_px);
+                    pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
+                    (1, 1)
+                })
+                .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            self.summary.visibility_tests += tests;
+            if seen > 0 {
+                self.used.insert(id);
+            }
+        }
+        self.summary.points_coloured += colours.iter().filter(|c| c.is_coloured()).count() as u64;
+        let mut out = cur.clone();
+        out.rgb_u16 = Some(colours.iter().map(PointColor::rgb_u16).collect());
+        out.extra.retain(|f| f.name != IMAGE_ID_FIELD && f.name != VIEW_COUNT_FIELD);
+        out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(colours.iter().map(|c| c.image_id).collect())));
+        out.extra
+            .push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(colours.iter().map(|c| c.view_count).collect())));
+        Ok(out)
+    }
+}

@@ -1,0 +1,238 @@
+//! Colorize inputs: the image catalogue (poses, masks), decoded images on demand, bilinear sampling.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::camera::Camera;
+use crate::fusion::sensors::{camera_from_spec, image_camera_from_world};
+use crate::geometry::Pose;
+use crate::io::read_image;
+use crate::project::Project;
+use crate::trajectory::Trajectory;
+use crate::{Error, Result};
+
+/// One usable image: its global id (the `image_id` written per point) and where it was taken.
+#[derive(Debug, Clone)]
+pub struct CatalogImage {
+    /// Index in [`ImageCatalogue::images`]: cameras in project order, images in timestamp-file order.
+    pub image_id: u32,
+    /// Index of its camera in the project.
+    pub camera_index: usize,
+    /// Image file.
+    pub path: PathBuf,
+    /// Capture time on the trajectory's clock (camera clock offset applied), seconds.
+    pub time_s: f64,
+    /// Pose of the camera at capture.
+    pub camera_from_world: Pose,
+}
+
+/// Per-camera mask: true = usable pixel (the mask image's pixel is non-zero).
+#[derive(Debug, Clone)]
+pub struct Mask {
+    width_px: u32,
+    usable: Vec<bool>,
+}
+
+impl Mask {
+    /// Whether the pixel nearest `(u_px, v_px)` may be used.
+    pub fn allows(&self, u_px: f32, v_px: f32) -> bool {
+        let (x, y) = ((u_px + 0.5).floor() as usize, (v_px + 0.5).floor() as usize);
+        self.usable.get(y * self.width_px as usize + x).copied().unwrap_or(false)
+    }
+}
+
+/// Every camera, mask and image of a project that colorize can use.
+#[derive(Debug, Clone)]
+pub struct ImageCatalogue {
+    /// Camera models, in project order.
+    pub cameras: Vec<Camera>,
+    /// Camera names, in project order.
+    pub camera_names: Vec<String>,
+    /// Optional mask per camera.
+    pub masks: Vec<Option<Mask>>,
+    /// Usable images, by id.
+    pub images: Vec<CatalogImage>,
+    /// Images dropped because their time falls outside the trajectory (counted, warned).
+    pub images_outside_trajectory: u64,
+}
+
+/// Load a mask; its size must be the camera's.
+pub fn read_mask(path: &Path, camera: &Camera) -> Result<Mask> {
+    let img = read_image(path)?;
+    if img.width() != camera.width_px || img.height() != camera.height_px {
+        return Err(Error::InvalidInput(format!(
+            "mask {} is {}x{} px but the camera images are {}x{} px",
+            path.display(),
+            img.width(),
+            img.height(),
+            camera.width_px,
+            camera.height_px
+        )));
+    }
+    let usable = img.pixels().map(|p| p.0 != [0, 0, 0]).collect();
+    Ok(Mask { width_px: img.width(), usable })
+}
+
+impl ImageCatalogue {
+    /// Cameras, masks and image poses of `project`. Images outside the trajectory span are skipped
+    /// and counted; no usable image at all is an error.
+    pub fn from_project(project: &Project, trajectory: &Trajectory) -> Result<Self> {
+        let mut out = Self {
+            cameras: Vec::new(),
+            camera_names: Vec::new(),
+            masks: Vec::new(),
+            images: Vec::new(),
+            images_outside_trajectory: 0,
+        };
+        for (camera_index, spec) in project.cameras.iter().enumerate() {
+            let camera = camera_from_spec(&spec.name, &spec.model)?;
+            let mask = spec.mask.as_deref().map(|p| read_mask(p, &camera)).transpose()?;
+            for it in spec.read_image_times()? {
+                let pose = match image_camera_from_world(trajectory, spec, it.time_s) {
+                    Ok(p) => p,
+                    Err(Error::TimeOutOfRange { .. }) => {
+                        tracing::warn!(camera = %spec.name, image = %it.image, time_s = it.time_s, "image time outside the trajectory; skipped");
+                        out.images_outside_trajectory += 1;
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                };
+                let image_id =
+                    u32::try_from(out.images.len()).map_err(|_| Error::InvalidInput("more than 2^32 images".into()))?;
+                out.images.push(CatalogImage {
+                    image_id,
+                    camera_index,
+                    path: spec.images.join(&it.image),
+                    time_s: it.time_s + spec.clock_offset_s,
+                    camera_from_world: pose,
+                });
+            }
+            out.cameras.push(camera);
+            out.camera_names.push(spec.name.clone());
+            out.masks.push(mask);
+        }
+        if out.images.is_empty() {
+            return Err(Error::InvalidInput(format!(
+                "no image has a timestamp inside the trajectory ({} outside)",
+                out.images_outside_trajectory
+            )));
+        }
+        Ok(out)
+    }
+
+    /// Ids of the images taken within `window_s` of `[start_s, end_s]`, ascending; all of them when
+    /// the points carry no time (`None`).
+    pub fn candidates(&self, time_range_s: Option<(f64, f64)>, window_s: f64) -> Vec<u32> {
+        self.images
+            .iter()
+            .filter(|im| time_range_s.is_none_or(|(a, b)| im.time_s >= a - window_s && im.time_s <= b + window_s))
+            .map(|im| im.image_id)
+            .collect()
+    }
+}
+
+/// A decoded image as f32 RGB (0..255), with an exposure gain already applied.
+#[derive(Debug, Clone)]
+pub struct LoadedImage {
+    /// Width, pixels.
+    pub width_px: u32,
+    /// Height, pixels.
+    pub height_px: u32,
+    /// Row-major RGB.
+    pub rgb: Vec<[f32; 3]>,
+}
+
+impl LoadedImage {
+    /// From 8-bit RGB, each channel multiplied by `gain`.
+    pub fn from_rgb8(img: &image::RgbImage, gain: f32) -> Self {
+        let rgb = img.pixels().map(|p| [0, 1, 2].map(|c| f32::from(p.0[c]) * gain)).collect();
+        Self { width_px: img.width(), height_px: img.height(), rgb }
+    }
+
+    /// Bilinear RGB at `(u_px, v_px)` (pixel centres at integers), edges clamped.
+    pub fn sample_bilinear(&self, u_px: f32, v_px: f32) -> [f32; 3] {
+        let (w, h) = (self.width_px as i64, self.height_px as i64);
+        let (x0f, y0f) = (u_px.floor(), v_px.floor());
+        let (fx, fy) = (u_px - x0f, v_px - y0f);
+        let (x0, y0) = (x0f as i64, y0f as i64);
+        let at = |x: i64, y: i64| self.rgb[(y.clamp(0, h - 1) * w + x.clamp(0, w - 1)) as usize];
+        let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
+        [0, 1, 2].map(|k| {
+            let top = a[k] + (b[k] - a[k]) * fx;
+            let bottom = c[k] + (d[k] - c[k]) * fx;
+            top + (bottom - top) * fy
+        })
+    }
+}
+
+/// Mean luminance (Rec. 601) of an 8-bit image, 0..255.
+fn mean_luma(img: &image::RgbImage) -> f64 {
+    let n = (u64::from(img.width()) * u64::from(img.height())).max(1) as f64;
+    img.pixels().map(|p| 0.299 * f64::from(p.0[0]) + 0.587 * f64::from(p.0[1]) + 0.114 * f64::from(p.0[2])).sum::<f64>()
+        / n
+}
+
+/// Mean luminance exposure normalisation aims at (mid grey in sRGB).
+pub const EXPOSURE_TARGET_LUMA: f64 = 118.0;
+
+/// Decoded images kept while their time window overlaps the chunks being coloured.
+#[derive(Debug, Default)]
+pub struct ImageCache {
+    loaded: BTreeMap<u32, LoadedImage>,
+    failed: BTreeMap<u32, String>,
+}
+
+impl ImageCache {
+    /// The decoded image `id`, decoding it on first use; None (warned once, counted in
+    /// [`Self::undecodable_count`]) when it cannot be read or has the wrong size.
+    pub fn get(&mut self, catalogue: &ImageCatalogue, id: u32, normalize_exposure: bool) -> Option<&LoadedImage> {
+        if self.failed.contains_key(&id) {
+            return None;
+        }
+        if let std::collections::btree_map::Entry::Vacant(slot) = self.loaded.entry(id) {
+            let im = catalogue.images.get(id as usize)?;
+            let camera = catalogue.cameras.get(im.camera_index)?;
+            match read_image(&im.path) {
+                Ok(img) if img.width() == camera.width_px && img.height() == camera.height_px => {
+                    let gain = if normalize_exposure {
+                        (EXPOSURE_TARGET_LUMA / mean_luma(&img).max(1.0)).clamp(0.25, 4.0) as f32
+                    } else {
+                        1.0
+                    };
+                    slot.insert(LoadedImage::from_rgb8(&img, gain));
+                }
+                Ok(img) => {
+                    let why = format!(
+                        "{}x{} px, camera expects {}x{}",
+                        img.width(),
+                        img.height(),
+                        camera.width_px,
+                        camera.height_px
+                    );
+                    tracing::warn!(image = %im.path.display(), %why, "image skipped");
+                    self.failed.insert(id, why);
+                }
+                Err(e) => {
+                    tracing::warn!(image = %im.path.display(), error = %e, "undecodable image skipped");
+                    self.failed.insert(id, e.to_string());
+                }
+            }
+        }
+        self.loaded.get(&id)
+    }
+
+    /// Drop decoded images whose id is not in `keep` (bounded memory along the corridor).
+    pub fn retain(&mut self, keep: &[u32]) {
+        self.loaded.retain(|id, _| keep.binary_search(id).is_ok());
+    }
+
+    /// Images that could not be decoded (or had the wrong size), with the reason.
+    pub fn undecodable(&self) -> &BTreeMap<u32, String> {
+        &self.failed
+    }
+
+    /// How many images were skipped as undecodable.
+    pub fn undecodable_count(&self) -> u64 {
+        self.failed.len() as u64
+    }
+}

@@ -1,0 +1,183 @@
+//! Colorize on the simulated corridor, scored against simulator truth: true-colour rate overall and
+//! for points hidden from some camera, and the painted-through rate with vs without the depth test.
+
+use georay::fusion::colorize::{colorize_file, ColorizeOptions, ColorizeSummary, IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
+use georay::fusion::colorize_blend::{ColorPolicy, UNCOLOURED_IMAGE_ID};
+use georay::fusion::colorize_images::ImageCatalogue;
+use georay::fusion::sensors::project_trajectory;
+use georay::io::{read_point_cloud, ExtraValues, PointChunk};
+use georay::project::Project;
+use georay::sim::primitives::Ray;
+use georay::sim::{build_world, generate, SimConfig, World};
+use georay::Backend;
+
+/// A point has its true colour when every channel is within this of the truth (8-bit units):
+/// bilinear sampling blurs the 0.3-0.5 speckle of the materials across pixel footprints.
+const COLOUR_TOL_8BIT: f64 = 40.0;
+/// A surface nearer than the point by more than this along the camera ray hides it, metres.
+const OCCLUSION_MARGIN_M: f64 = 0.25;
+/// Evaluate every n-th point (ray casts against the scene are the cost).
+const EVAL_STRIDE: usize = 7;
+
+#[derive(Debug, Default)]
+struct Accuracy {
+    evaluated: usize,
+    coloured: usize,
+    true_colour: usize,
+    /// Points hidden from at least one in-view image of the time window.
+    occluded_somewhere: usize,
+    occluded_somewhere_true_colour: usize,
+    /// Coloured points whose colour image cannot see them (an occluder is nearer).
+    painted_through: usize,
+}
+
+impl Accuracy {
+    fn true_colour_rate(&self) -> f64 {
+        self.true_colour as f64 / self.evaluated.max(1) as f64
+    }
+    fn occluded_true_colour_rate(&self) -> f64 {
+        self.occluded_somewhere_true_colour as f64 / self.occluded_somewhere.max(1) as f64
+    }
+    fn painted_through_rate(&self) -> f64 {
+        self.painted_through as f64 / self.coloured.max(1) as f64
+    }
+}
+
+fn u32_field(chunk: &PointChunk, name: &str) -> Vec<u32> {
+    match &chunk.extra_field(name).unwrap_or_else(|| panic!("no {name} field")).values {
+        ExtraValues::U32(v) => v.clone(),
+        other => panic!("{name} is {other:?}"),
+    }
+}
+
+/// Whether the scene hides `point` from a camera at `centre` (a surface nearer by the margin).
+fn hidden(world: &World, centre: glam::DVec3, point: glam::DVec3) -> bool {
+    let to = point - centre;
+    let dist = to.length();
+    let ray = Ray { origin: centre, direction: to / dist };
+    world.scene.cast(&ray, 1e-3, dist - OCCLUSION_MARGIN_M - 0.01 * dist).is_some()
+}
+
+fn evaluate(
+    world: &World,
+    catalogue: &ImageCatalogue,
+    out: &PointChunk,
+    truth: &PointChunk,
+    window_s: f64,
+) -> Accuracy {
+    let ids = u32_field(out, IMAGE_ID_FIELD);
+    let rgb = out.rgb_u16.as_ref().expect("output has RGB");
+    let true_rgb = truth.rgb_u16.as_ref().expect("truth has RGB");
+    let times = truth.gps_time_s.as_ref().expect("truth has time");
+    let centres: Vec<glam::DVec3> =
+        catalogue.images.iter().map(|im| im.camera_from_world.inverse().translation).collect();
+    let mut acc = Accuracy::default();
+    for i in (0..out.len()).step_by(EVAL_STRIDE) {
+        let p = truth.positions_m[i];
+        acc.evaluated += 1;
+        let correct = ids[i] != UNCOLOURED_IMAGE_ID
+            && (0..3)
+                .all(|c| (f64::from(rgb[i][c]) / 257.0 - f64::from(true_rgb[i][c]) / 257.0).abs() <= COLOUR_TOL_8BIT);
+        let occluded_somewhere = catalogue.images.iter().enumerate().any(|(k, im)| {
+            (im.time_s - times[i]).abs() <= window_s
+                && catalogue.cameras[im.camera_index].project(im.camera_from_world.transform_point(p)).is_ok()
+                && hidden(world, centres[k], p)
+        });
+        acc.true_colour += usize::from(correct);
+        if occluded_somewhere {
+            acc.occluded_somewhere += 1;
+            acc.occluded_somewhere_true_colour += usize::from(correct);
+        }
+        if ids[i] != UNCOLOURED_IMAGE_ID {
+            acc.coloured += 1;
+            acc.painted_through += usize::from(hidden(world, centres[ids[i] as usize], p));
+        }
+    }
+    acc
+}
+
+struct Fixture {
+    _dir: tempfile::TempDir,
+    root: std::path::PathBuf,
+    cfg: SimConfig,
+}
+
+fn corridor() -> Fixture {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = SimConfig { length_m: 60.0, kitti_sequence: false, ..SimConfig::default() };
+    generate(&cfg, dir.path(), &mut |_| {}).unwrap();
+    Fixture { root: dir.path().to_path_buf(), _dir: dir, cfg }
+}
+
+fn run(fx: &Fixture, options: &ColorizeOptions, name: &str) -> (ColorizeSummary, PointChunk) {
+    let project = Project::load(&fx.root.join("project.toml")).unwrap();
+    let out = fx.root.join(name);
+    let summary = colorize_file(&project, &fx.root.join("lidar/vlp16.laz"), &out, options, &mut |_, _| {}).unwrap();
+    (summary, read_point_cloud(&out).unwrap())
+}
+
+fn score(fx: &Fixture, out: &PointChunk, window_s: f64) -> Accuracy {
+    let project = Project::load(&fx.root.join("project.toml")).unwrap();
+    let catalogue = ImageCatalogue::from_project(&project, &project_trajectory(&project).unwrap()).unwrap();
+    let truth = read_point_cloud(&fx.root.join("ground_truth/vlp16_truth.laz")).unwrap();
+    assert_eq!(truth.len(), out.len());
+    evaluate(&build_world(&fx.cfg), &catalogue, out, &truth, window_s)
+}
+
+#[test]
+fn colorize_depth_test_stops_painting_through_vs_naive() {
+    let fx = corridor();
+    let base = ColorizeOptions { backend: Backend::Cpu, chunk_points: 200_000, ..ColorizeOptions::default() };
+    let naive_options = ColorizeOptions { depth_test: false, ..base.clone() };
+    let (with_summary, with_depth) = run(&fx, &base, "with_depth.laz");
+    let (_, naive) = run(&fx, &naive_options, "naive.laz");
+    let w = score(&fx, &with_depth, base.time_window_s);
+    let n = score(&fx, &naive, base.time_window_s);
+    eprintln!("summary with depth test: {}", serde_json::to_string(&with_summary).unwrap());
+    eprintln!(
+        "with depth test: true colour {:.4}, occluded-somewhere true colour {:.4} ({} pts), painted through {:.5}, coloured {}/{}",
+        w.true_colour_rate(), w.occluded_true_colour_rate(), w.occluded_somewhere, w.painted_through_rate(), w.coloured, w.evaluated
+    );
+    eprintln!(
+        "naive:           true colour {:.4}, occluded-somewhere true colour {:.4} ({} pts), painted through {:.5}, coloured {}/{}",
+        n.true_colour_rate(), n.occluded_true_colour_rate(), n.occluded_somewhere, n.painted_through_rate(), n.coloured, n.evaluated
+    );
+    assert!(with_summary.points_coloured > 0 && with_summary.images_used > 0);
+    assert!(
+        w.painted_through_rate() <= 0.01,
+        "painted-through rate with depth test {} > 1 %",
+        w.painted_through_rate()
+    );
+    assert!(
+        n.painted_through_rate() >= 5.0 * w.painted_through_rate().max(1e-3),
+        "naive {} vs depth {}",
+        n.painted_through_rate(),
+        w.painted_through_rate()
+    );
+    assert!(w.occluded_true_colour_rate() > n.occluded_true_colour_rate(), "depth test must help occluded points");
+}
+
+#[test]
+fn colorize_uncoloured_points_keep_the_documented_state() {
+    let fx = corridor();
+    let (summary, out) = run(
+        &fx,
+        &ColorizeOptions { backend: Backend::Cpu, policy: ColorPolicy::Weighted, ..ColorizeOptions::default() },
+        "w.las",
+    );
+    let ids = u32_field(&out, IMAGE_ID_FIELD);
+    let views = match &out.extra_field(VIEW_COUNT_FIELD).unwrap().values {
+        ExtraValues::U16(v) => v.clone(),
+        other => panic!("{other:?}"),
+    };
+    let rgb = out.rgb_u16.as_ref().unwrap();
+    let uncoloured = ids.iter().filter(|&&id| id == UNCOLOURED_IMAGE_ID).count() as u64;
+    assert_eq!(uncoloured, summary.points_uncoloured);
+    assert_eq!(summary.points_in, out.len() as u64);
+    for i in 0..out.len() {
+        assert_eq!(ids[i] == UNCOLOURED_IMAGE_ID, views[i] == 0, "point {i}");
+        if ids[i] == UNCOLOURED_IMAGE_ID {
+            assert_eq!(rgb[i], [0, 0, 0], "point {i}");
+        }
+    }
+}
