@@ -31,6 +31,12 @@ fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
     let qc = &index["calibration_qc"];
     assert!(qc["observations"].as_u64().unwrap() > 10, "{qc}");
     assert!(qc["mean_error_px"].as_f64().unwrap() < 0.5, "{qc}");
+    // Colourisation: most points coloured, the rest in the documented uncoloured state.
+    let c = &index["colorize"]["summary"];
+    let (points_in, coloured) = (c["points_in"].as_u64().unwrap(), c["points_coloured"].as_u64().unwrap());
+    assert_eq!(points_in, index["lidar_points"].as_u64().unwrap(), "{c}");
+    assert_eq!(points_in, coloured + c["points_uncoloured"].as_u64().unwrap(), "{c}");
+    assert!(coloured * 10 > points_in * 7, "at least 70% coloured: {c}");
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
     assert_eq!(on_disk, index, "index.json matches the printed summary");

@@ -9,7 +9,7 @@ use georay::sim::{generate, SimConfig};
 use georay::Backend;
 use serde::Serialize;
 
-use crate::demo_steps::{self, IcpStep, OverlayStep, QcStep};
+use crate::demo_steps::{self, ColorizeStep, IcpStep, OverlayStep, QcStep};
 
 /// Arguments of `georay demo`.
 #[derive(clap::Args)]
@@ -36,6 +36,7 @@ struct DemoIndex {
     overlay: OverlayStep,
     registration: IcpStep,
     calibration_qc: QcStep,
+    colorize: ColorizeStep,
     total_s: f64,
 }
 
@@ -53,6 +54,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let registration = demo_steps::icp(&dataset, gpu.as_ref())?;
     bar.set_message("calibration QC against the simulator's truth");
     let calibration_qc = demo_steps::qc(&summary.project, &args.out)?;
+    bar.set_message("colourising the LiDAR from the images (occlusion-tested)");
+    let colorize = demo_steps::colorize(&summary.project, &args.out, args.backend)?;
     bar.finish_and_clear();
     let index = DemoIndex {
         dataset,
@@ -64,6 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         overlay,
         registration,
         calibration_qc,
+        colorize,
         total_s: start.elapsed().as_secs_f64(),
     };
     let index_path = args.out.join("index.json");
@@ -74,14 +78,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.json {
         crate::emit(&text)?;
     } else {
-        let (o, r, q) = (&index.overlay, &index.registration, &index.calibration_qc);
+        let (o, r, q, c) = (&index.overlay, &index.registration, &index.calibration_qc, &index.colorize);
         crate::emit(&format!(
             "georay demo: {} LiDAR points, {} images simulated in {:.1} s ({} backend)\n  \
              project      {}\n  \
              overlay      {} ({} points drawn)\n  \
              registration scans 40->41: {:.3} m / {:.3} deg from truth (step {:.2} m, fitness {:.2})\n  \
              QC           {} check observations, mean {:.2} px, max {:.2} px: {}\n  \
-             index        {}",
+             colorize     {} of {} points coloured from {} images: {}\n  \
+             index        {} (total {:.1} s)",
             index.lidar_points,
             index.images,
             index.simulation_s,
@@ -97,7 +102,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             q.mean_error_px,
             q.max_error_px,
             q.report.display(),
-            index_path.display()
+            c.summary.points_coloured,
+            c.summary.points_in,
+            c.summary.images_used,
+            c.output.display(),
+            index_path.display(),
+            index.total_s
         ))?;
     }
     Ok(())

@@ -129,3 +129,20 @@ pub fn qc(project_path: &Path, out: &Path) -> anyhow::Result<QcStep> {
         max_error_px: report.max_error_px,
     })
 }
+
+#[derive(Serialize)]
+pub struct ColorizeStep {
+    pub output: PathBuf,
+    pub summary: georay::fusion::colorize::ColorizeSummary,
+}
+
+/// Colour the corridor's LiDAR from its images, with the depth-map occlusion test.
+pub fn colorize(project_path: &Path, out: &Path, backend: georay::Backend) -> anyhow::Result<ColorizeStep> {
+    use georay::fusion::colorize::{colorize_file, ColorizeOptions};
+    let project = Project::load(project_path)?;
+    let input = project.lidars.first().and_then(|l| l.paths.first()).cloned().context("project has no LiDAR file")?;
+    let output = out.join("vlp16_coloured.laz");
+    let options = ColorizeOptions { backend, ..ColorizeOptions::default() };
+    let summary = colorize_file(&project, &input, &output, &options, &mut |_, _| {})?;
+    Ok(ColorizeStep { output, summary })
+}

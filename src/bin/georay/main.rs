@@ -1,6 +1,7 @@
 //! The `georay` command line: inspect files, report the GPU, run the synthetic demo.
 
 mod cmd_backproject;
+mod cmd_colorize;
 mod cmd_demo;
 mod cmd_gpu_info;
 mod cmd_inspect;
@@ -24,6 +25,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Colour LiDAR points from the project's images, with occlusion (depth-map) testing.
+    Colorize(cmd_colorize::Args),
     /// Simulate a small corridor, then run every capability on it (start here).
     Demo(cmd_demo::Args),
     /// Write a synthetic mobile-mapping dataset (corridor or plots) with exact ground truth.
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo(args) => cmd_demo::run(args),
+        Command::Colorize(args) => cmd_colorize::run(args),
         Command::Sim(args) => cmd_sim::run(args),
         Command::Inspect(args) => cmd_inspect::run(args),
         Command::GpuInfo(args) => cmd_gpu_info::run(args),

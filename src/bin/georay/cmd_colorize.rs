@@ -1,0 +1,90 @@
+//! `georay colorize`: give every LiDAR point the colour of the image(s) that truly see it.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use georay::fusion::colorize::{colorize_file, ColorizeOptions};
+use georay::fusion::colorize_blend::ColorPolicy;
+use georay::project::Project;
+use georay::Backend;
+
+/// Arguments of `georay colorize`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Project file (trajectory, cameras with calibration and images, LiDARs).
+    project: PathBuf,
+    /// Output LAS/LAZ (by extension); written atomically.
+    #[arg(long)]
+    out: PathBuf,
+    /// Input point cloud; default: the project's first LiDAR file.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Which image gives a point its colour.
+    #[arg(long, value_enum, default_value = "nearest-distance")]
+    policy: ColorPolicy,
+    /// Kernel backend for projection and depth splatting.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: Backend,
+    /// Points per streamed chunk (memory is bounded by about three chunks plus the images in use).
+    #[arg(long, default_value_t = 1 << 20)]
+    chunk_points: usize,
+    /// Images within this many seconds of a chunk's time span are candidates.
+    #[arg(long, default_value_t = 2.0)]
+    time_window_s: f64,
+    /// Depth-map splat radius in pixels (closes gaps between sparse scan lines).
+    #[arg(long, default_value_t = 3)]
+    splat_radius_px: u32,
+    /// Disable the occlusion test (naive projection; paints occluders through; for comparison).
+    #[arg(long)]
+    no_depth_test: bool,
+    /// Normalise each image to the same mean luminance before sampling.
+    #[arg(long)]
+    normalize_exposure: bool,
+    /// Print a JSON summary.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let project = Project::load(&args.project)?;
+    let input = match &args.input {
+        Some(p) => p.clone(),
+        None => project
+            .lidars
+            .first()
+            .and_then(|l| l.paths.first())
+            .cloned()
+            .with_context(|| format!("{}: no LiDAR file in the project; pass --input", args.project.display()))?,
+    };
+    let options = ColorizeOptions {
+        policy: args.policy,
+        backend: args.backend,
+        chunk_points: args.chunk_points,
+        time_window_s: args.time_window_s,
+        splat_radius_px: args.splat_radius_px,
+        depth_test: !args.no_depth_test,
+        normalize_exposure: args.normalize_exposure,
+        ..ColorizeOptions::default()
+    };
+    let bar = crate::progress::bar(!args.json);
+    let summary = colorize_file(&project, &input, &args.out, &options, &mut |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })?;
+    bar.finish_and_clear();
+    if args.json {
+        crate::emit(&serde_json::to_string_pretty(&summary)?)?;
+    } else {
+        crate::emit(&format!(
+            "coloured {} of {} points ({} uncoloured) from {} images in {:.1} s ({:.0} points/s) -> {}",
+            summary.points_coloured,
+            summary.points_in,
+            summary.points_uncoloured,
+            summary.images_used,
+            summary.elapsed_s,
+            summary.points_per_s,
+            args.out.display()
+        ))?;
+    }
+    Ok(())
+}
