@@ -6,6 +6,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::linalg::{horn_rotation, rotation_from_rotvec, solve_psd, symmetric_eigen};
+use super::sums::Sums;
 use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
 use super::RegistrationResult;
 use crate::geometry::Pose;
@@ -92,57 +93,14 @@ impl IcpTarget {
         self.grid.radius_m()
     }
 
+    /// The CPU voxel hash over the points.
+    pub fn grid(&self) -> &VoxelHashGrid {
+        &self.grid
+    }
+
     /// Fraction of points with a valid normal.
     pub fn valid_normal_fraction(&self) -> f64 {
         self.normals.iter().filter(|n| n.is_some()).count() as f64 / self.points_m.len() as f64
-    }
-}
-
-/// Partial sums of one chunk, all relative to the anchor `a` (the transformed source centroid).
-#[derive(Debug, Clone, Copy, Default)]
-struct Sums {
-    count: usize,
-    sum_sq_m2: f64,
-    weight: f64,
-    jtj: [[f64; 6]; 6],
-    jtr: [f64; 6],
-    sum_p: DVec3,
-    sum_q: DVec3,
-    sum_pq: [[f64; 3]; 3],
-}
-
-impl Sums {
-    fn add(&mut self, o: &Sums) {
-        self.count += o.count;
-        self.sum_sq_m2 += o.sum_sq_m2;
-        self.weight += o.weight;
-        for i in 0..6 {
-            self.jtr[i] += o.jtr[i];
-            for j in 0..6 {
-                self.jtj[i][j] += o.jtj[i][j];
-            }
-        }
-        self.sum_p += o.sum_p;
-        self.sum_q += o.sum_q;
-        for i in 0..3 {
-            for j in 0..3 {
-                self.sum_pq[i][j] += o.sum_pq[i][j];
-            }
-        }
-    }
-
-    /// `J^T J += w J^T J`, `J^T r += w J^T r` for one row `J = [(p - a) x n, n]`.
-    fn add_row(&mut self, p_rel: DVec3, n: DVec3, residual: f64, w: f64) {
-        let jac = {
-            let r = p_rel.cross(n);
-            [r.x, r.y, r.z, n.x, n.y, n.z]
-        };
-        for i in 0..6 {
-            self.jtr[i] += w * jac[i] * residual;
-            for j in 0..6 {
-                self.jtj[i][j] += w * jac[i] * jac[j];
-            }
-        }
     }
 }
 
@@ -154,6 +112,60 @@ fn huber_weight(residual_m: f64, delta_m: Option<f64>) -> f64 {
     }
 }
 
+/// What [`gather`] accumulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Accumulate {
+    /// Point-to-plane normal equations.
+    Plane,
+    /// Horn's sums only (a point-to-point iteration).
+    Horn,
+    /// Horn's sums and the point-to-point `J^T J` (the final degeneracy check).
+    HornAndJtj,
+}
+
+/// Add one correspondence `p_t -> index` to `s`.
+#[inline]
+fn accumulate(
+    s: &mut Sums,
+    target: &IcpTarget,
+    p_t: DVec3,
+    index: u32,
+    anchor_m: DVec3,
+    mode: Accumulate,
+    huber: Option<f64>,
+) {
+    let q = target.points_m[index as usize];
+    let normal = target.normals[index as usize];
+    if mode == Accumulate::Plane && normal.is_none() {
+        return;
+    }
+    let p_rel = p_t - anchor_m;
+    // f64 distance whatever the backend (the GPU's f32 answer only picks the index).
+    let distance_sq_m2 = (p_t - q).length_squared();
+    s.count += 1;
+    s.sum_sq_m2 += distance_sq_m2;
+    match (mode, normal) {
+        (Accumulate::Plane, Some(n)) => {
+            // Point-to-plane residual r = n . (T p - q); d r / d(omega, v) = [(p - a) x n, n].
+            let r = n.dot(p_t - q);
+            let w = huber_weight(r, huber);
+            s.weight += w;
+            s.add_row(p_rel, n, r, w);
+        }
+        _ => {
+            let w = huber_weight(distance_sq_m2.sqrt(), huber);
+            s.weight += w;
+            s.add_pair(p_rel, q - anchor_m, w);
+            if mode == Accumulate::HornAndJtj {
+                // Point-to-point rows J_k = [(p - a) x e_k, e_k], k = x, y, z (for J^T J only).
+                for (k, e) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
+                    s.add_row(p_rel, e, (p_t - q)[k], w);
+                }
+            }
+        }
+    }
+}
+
 /// Correspondences and sums at `pose`, linearised about `anchor_m`.
 fn gather(
     source_m: &[DVec3],
@@ -161,56 +173,46 @@ fn gather(
     nn: &dyn NearestNeighbours,
     pose: &Pose,
     anchor_m: DVec3,
-    plane: bool,
+    mode: Accumulate,
     huber: Option<f64>,
 ) -> Result<Sums> {
-    let moved_m: Vec<DVec3> = source_m.par_iter().map(|&p| pose.transform_point(p)).collect();
-    let hits = nn.nearest_indices(&moved_m)?;
-    if hits.len() != moved_m.len() {
-        return Err(Error::Gpu(format!("{} neighbour answers for {} queries", hits.len(), moved_m.len())));
-    }
-    let partials: Vec<Sums> = moved_m
-        .par_chunks(CHUNK_POINTS)
-        .zip(hits.par_chunks(CHUNK_POINTS))
-        .map(|(chunk, chunk_hits)| {
-            let mut s = Sums::default();
-            for (&p_t, &hit) in chunk.iter().zip(chunk_hits) {
-                let Some(index) = hit else { continue };
-                let q = target.points_m[index as usize];
-                let normal = target.normals[index as usize];
-                if plane && normal.is_none() {
-                    continue;
+    let partials: Vec<Sums> = match nn.as_voxel_hash() {
+        // CPU grid: transform, query and accumulate in one pass per chunk (no per-iteration buffers).
+        Some(grid) => source_m
+            .par_chunks(CHUNK_POINTS)
+            .map(|chunk| {
+                let mut s = Sums::default();
+                for &p in chunk {
+                    let p_t = pose.transform_point(p);
+                    if let Some(hit) = grid.nearest(p_t) {
+                        accumulate(&mut s, target, p_t, hit.index, anchor_m, mode, huber);
+                    }
                 }
-                let (p_rel, q_rel) = (p_t - anchor_m, q - anchor_m);
-                // f64 distance whatever the backend (the GPU's f32 answer only picks the index).
-                let distance_sq_m2 = (p_t - q).length_squared();
-                s.count += 1;
-                s.sum_sq_m2 += distance_sq_m2;
-                if let (true, Some(n)) = (plane, normal) {
-                    // Point-to-plane residual r = n . (T p - q); d r / d(omega, v) = [(p - a) x n, n].
-                    let r = n.dot(p_t - q);
-                    let w = huber_weight(r, huber);
-                    s.weight += w;
-                    s.add_row(p_rel, n, r, w);
-                } else {
-                    let w = huber_weight(distance_sq_m2.sqrt(), huber);
-                    s.weight += w;
-                    s.sum_p += w * p_rel;
-                    s.sum_q += w * q_rel;
-                    for (row, pi) in s.sum_pq.iter_mut().zip(p_rel.to_array()) {
-                        for (cell, qj) in row.iter_mut().zip(q_rel.to_array()) {
-                            *cell += w * pi * qj;
+                s
+            })
+            .collect(),
+        None => {
+            let moved_m: Vec<DVec3> = source_m.par_iter().map(|&p| pose.transform_point(p)).collect();
+            let hits = nn.nearest_indices(&moved_m)?;
+            if hits.len() != moved_m.len() {
+                return Err(Error::Gpu(format!("{} neighbour answers for {} queries", hits.len(), moved_m.len())));
+            }
+            moved_m
+                .par_chunks(CHUNK_POINTS)
+                .zip(hits.par_chunks(CHUNK_POINTS))
+                .map(|(chunk, chunk_hits)| {
+                    let mut s = Sums::default();
+                    for (&p_t, &hit) in chunk.iter().zip(chunk_hits) {
+                        if let Some(index) = hit {
+                            accumulate(&mut s, target, p_t, index, anchor_m, mode, huber);
                         }
                     }
-                    // Point-to-point rows J_k = [(p - a) x e_k, e_k], k = x, y, z (for J^T J only).
-                    for (k, e) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
-                        s.add_row(p_rel, e, (p_t - q)[k], w);
-                    }
-                }
-            }
-            s
-        })
-        .collect();
+                    s
+                })
+                .collect()
+        }
+    };
+    // Chunk order, whatever the thread count.
     let mut total = Sums::default();
     for p in &partials {
         total.add(p);
@@ -223,7 +225,7 @@ fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
     let (rotation, translation_about_anchor) = if plane {
         // Gauss-Newton: (J^T W J) xi = -J^T W r, xi = (omega, v); truncated pseudo-inverse.
         let b = s.jtr.map(|x| -x);
-        let (xi, _) = solve_psd(&s.jtj, &b, 1e-12);
+        let (xi, _) = solve_psd(&s.jtj(), &b, 1e-12);
         (rotation_from_rotvec(DVec3::new(xi[0], xi[1], xi[2])), DVec3::new(xi[3], xi[4], xi[5]))
     } else {
         // Horn: centred cross-covariance S = sum w p q^T - W p̄ q̄^T; then t = q̄ - R p̄.
@@ -260,6 +262,27 @@ pub fn icp_with(
     target_from_source_init: Pose,
     config: &IcpConfig,
 ) -> Result<RegistrationResult> {
+    let descent = descend(source_m, target, nn, target_from_source_init, config)?;
+    summarise(source_m, target, nn, &descent, config)
+}
+
+/// The iterations of one ICP run, before the final fitness / degeneracy pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Descent {
+    pub target_from_source: Pose,
+    pub iterations: usize,
+    pub converged: bool,
+    pub method: IcpMethod,
+}
+
+/// Iterate ICP from `target_from_source_init` until converged or out of iterations.
+pub(crate) fn descend(
+    source_m: &[DVec3],
+    target: &IcpTarget,
+    nn: &dyn NearestNeighbours,
+    target_from_source_init: Pose,
+    config: &IcpConfig,
+) -> Result<Descent> {
     if source_m.is_empty() {
         return Err(Error::InvalidInput("the source cloud is empty".into()));
     }
@@ -276,13 +299,14 @@ pub fn icp_with(
         _ => IcpMethod::PointToPoint,
     };
     let plane = method == IcpMethod::PointToPlane;
-    let centroid_m = source_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / source_m.len() as f64;
+    let mode = if plane { Accumulate::Plane } else { Accumulate::Horn };
+    let centroid_m = centroid(source_m);
     let mut pose = target_from_source_init;
     let mut converged = false;
     let mut iterations = 0;
     while iterations < config.max_iterations {
         let anchor_m = pose.transform_point(centroid_m);
-        let sums = gather(source_m, target, nn, &pose, anchor_m, plane, config.huber_delta_m)?;
+        let sums = gather(source_m, target, nn, &pose, anchor_m, mode, config.huber_delta_m)?;
         if sums.count < config.min_correspondences.max(3) {
             return Err(Error::Degenerate(format!(
                 "{} correspondences within {} m (need {}) at iteration {iterations}",
@@ -306,19 +330,36 @@ pub fn icp_with(
             break;
         }
     }
-    let anchor_m = pose.transform_point(centroid_m);
-    let last = gather(source_m, target, nn, &pose, anchor_m, plane, None)?;
-    let (values, _) = symmetric_eigen(&last.jtj);
+    Ok(Descent { target_from_source: pose, iterations, converged, method })
+}
+
+fn centroid(points_m: &[DVec3]) -> DVec3 {
+    points_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / points_m.len() as f64
+}
+
+/// Fitness, RMSE and degeneracy at the pose `descent` ended on.
+pub(crate) fn summarise(
+    source_m: &[DVec3],
+    target: &IcpTarget,
+    nn: &dyn NearestNeighbours,
+    descent: &Descent,
+    config: &IcpConfig,
+) -> Result<RegistrationResult> {
+    let pose = descent.target_from_source;
+    let anchor_m = pose.transform_point(centroid(source_m));
+    let mode = if descent.method == IcpMethod::PointToPlane { Accumulate::Plane } else { Accumulate::HornAndJtj };
+    let last = gather(source_m, target, nn, &pose, anchor_m, mode, None)?;
+    let (values, _) = symmetric_eigen(&last.jtj());
     let degenerate = values[0].is_nan() || values[0] <= config.degenerate_eigen_ratio * values[5].max(0.0);
     Ok(RegistrationResult {
         target_from_source: pose,
         fitness: last.count as f64 / source_m.len() as f64,
         inlier_rmse_m: if last.count > 0 { (last.sum_sq_m2 / last.count as f64).sqrt() } else { 0.0 },
-        iterations,
+        iterations: descent.iterations,
         correspondences: last.count,
-        converged,
+        converged: descent.converged,
         degeneracy_min_eigenvalue: values[0],
         degenerate,
-        method_used: method,
+        method_used: descent.method,
     })
 }

@@ -7,6 +7,7 @@ pub mod linalg;
 pub mod multiscale;
 pub mod normals;
 pub mod outliers;
+mod sums;
 pub mod voxel;
 pub mod voxel_hash;
 
@@ -14,7 +15,9 @@ use glam::{DMat3, DVec3};
 use serde::Serialize;
 
 pub use icp::{icp, icp_with, IcpConfig, IcpMethod, IcpTarget};
-pub use multiscale::{register, register_on, MultiScaleConfig};
+pub use multiscale::{
+    register, register_on, register_timed, MultiScaleConfig, RegistrationTimings, StageTimings, TimedRegistration,
+};
 pub use normals::{estimate_normals, NormalConfig};
 pub use outliers::{remove_statistical_outliers, OutlierConfig};
 pub use voxel::voxel_downsample;

@@ -1,13 +1,17 @@
 //! Multi-scale ICP: coarse-to-fine voxel sizes, each with its own correspondence distance.
 
+use std::time::Instant;
+
 use glam::DVec3;
+use serde::Serialize;
 
 use super::gpu_nn::GpuVoxelHash;
-use super::icp::{icp, icp_with, IcpConfig, IcpTarget};
+use super::icp::{descend, summarise, IcpConfig, IcpTarget};
 use super::normals::{estimate_normals, NormalConfig};
-use super::outliers::{remove_statistical_outliers, OutlierConfig};
+use super::outliers::{remove_outliers_with_normals, remove_statistical_outliers, OutlierConfig};
 use super::voxel::voxel_downsample;
-use super::RegistrationResult;
+use super::voxel_hash::NearestNeighbours;
+use super::{IcpMethod, RegistrationResult};
 use crate::geometry::Pose;
 use crate::gpu::GpuContext;
 use crate::{Error, Result};
@@ -21,11 +25,15 @@ pub struct MultiScaleConfig {
     pub scales: Vec<f64>,
     /// Stage correspondence distance = this times the stage's voxel edge.
     pub correspondence_per_voxel: f64,
-    /// ICP options shared by every stage.
+    /// ICP options shared by every stage (the last stage's convergence thresholds as given).
     pub icp: IcpConfig,
-    /// Target normal estimation.
+    /// Every stage but the last stops once its step moves the source centroid less than this, metres...
+    pub coarse_convergence_translation_m: f64,
+    /// ...and rotates less than this, radians (a coarse stage only seeds the next one).
+    pub coarse_convergence_rotation_rad: f64,
+    /// Target normal estimation (point-to-plane only).
     pub normals: NormalConfig,
-    /// Statistical outlier removal on both clouds after downsampling; None = off.
+    /// Statistical outlier removal on both clouds after the finest downsampling; None = off.
     pub outliers: Option<OutlierConfig>,
 }
 
@@ -36,18 +44,53 @@ impl Default for MultiScaleConfig {
             scales: vec![2.5, 1.5, 1.0],
             correspondence_per_voxel: 3.0,
             icp: IcpConfig::default(),
+            coarse_convergence_translation_m: 1e-5,
+            coarse_convergence_rotation_rad: 1e-6,
             normals: NormalConfig::default(),
             outliers: Some(OutlierConfig::default()),
         }
     }
 }
 
-fn prepare(points_m: &[DVec3], voxel_m: f64, outliers: Option<&OutlierConfig>) -> Result<Vec<DVec3>> {
-    let down = voxel_downsample(points_m, voxel_m)?;
-    match outliers {
-        Some(o) => remove_statistical_outliers(&down, o),
-        None => Ok(down),
-    }
+/// Wall-clock seconds spent on one stage.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StageTimings {
+    /// The stage's voxel edge, metres.
+    pub voxel_m: f64,
+    /// Downsampling both raw clouds (0 at the finest stage, which reuses the finest clouds).
+    pub downsample_s: f64,
+    /// Target normals (0 for point-to-point, and at the finest stage when they came with the outliers).
+    pub normals_s: f64,
+    /// Building the target's voxel hash (and uploading it, on the GPU).
+    pub index_s: f64,
+    /// The ICP iterations.
+    pub icp_s: f64,
+    /// ICP iterations run.
+    pub iterations: usize,
+}
+
+/// Where the time of a registration went, seconds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RegistrationTimings {
+    /// Everything before the first ICP iteration.
+    pub preprocess_s: f64,
+    /// All stages' ICP iterations plus the final fitness / degeneracy pass.
+    pub icp_s: f64,
+    /// Finest downsampling of both raw clouds.
+    pub finest_downsample_s: f64,
+    /// Statistical outlier removal of both finest clouds (with the finest target normals, when shared).
+    pub outliers_s: f64,
+    /// Per stage, coarse to fine.
+    pub stages: Vec<StageTimings>,
+}
+
+/// A registration with its timings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimedRegistration {
+    /// The outcome.
+    pub result: RegistrationResult,
+    /// Where the time went.
+    pub timings: RegistrationTimings,
 }
 
 /// Register `source_m` onto `target_m` (raw clouds, each in its own frame) from an initial guess,
@@ -69,6 +112,31 @@ pub fn register_on(
     config: &MultiScaleConfig,
     gpu: Option<&GpuContext>,
 ) -> Result<RegistrationResult> {
+    Ok(register_timed(source_m, target_m, target_from_source_init, config, gpu)?.result)
+}
+
+fn seconds_since(start: &mut Instant) -> f64 {
+    let now = Instant::now();
+    let s = (now - *start).as_secs_f64();
+    *start = now;
+    s
+}
+
+/// One stage's clouds, ready for ICP.
+struct Stage<'a> {
+    source_m: Vec<DVec3>,
+    target: IcpTarget,
+    gpu_nn: Option<GpuVoxelHash<'a>>,
+}
+
+/// [`register_on`], also reporting where the time went.
+pub fn register_timed(
+    source_m: &[DVec3],
+    target_m: &[DVec3],
+    target_from_source_init: Pose,
+    config: &MultiScaleConfig,
+    gpu: Option<&GpuContext>,
+) -> Result<TimedRegistration> {
     if source_m.is_empty() || target_m.is_empty() {
         return Err(Error::InvalidInput(format!(
             "registration needs two non-empty clouds ({} source, {} target points)",
@@ -79,14 +147,49 @@ pub fn register_on(
     if config.scales.is_empty() || config.scales.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return Err(Error::InvalidInput(format!("scales must be positive and finite, got {:?}", config.scales)));
     }
-    let mut pose = target_from_source_init;
-    let mut total_iterations = 0;
-    let mut last = None;
+    let started = Instant::now();
+    let mut clock = started;
+    // The finest clouds are cut (and cleaned of outliers) once. Coarser stages downsample the raw clouds
+    // again: downsampling the finest centroids instead made the 2.5x stage cycle without converging.
+    let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
+    let (fine_source, fine_target) =
+        rayon::join(|| voxel_downsample(source_m, finest_voxel_m), || voxel_downsample(target_m, finest_voxel_m));
+    let (fine_source, fine_target) = (fine_source?, fine_target?);
+    let finest_downsample_s = seconds_since(&mut clock);
+    let plane = config.icp.method == IcpMethod::PointToPlane;
+    // The finest target's normals come out of the outlier pass when both run (one shared k-NN pass).
+    let mut fine_normals = None;
+    let (fine_source, fine_target) = match &config.outliers {
+        Some(o) => {
+            let (s, t) = rayon::join(
+                || remove_statistical_outliers(&fine_source, o),
+                || -> Result<Vec<DVec3>> {
+                    if !plane {
+                        return remove_statistical_outliers(&fine_target, o);
+                    }
+                    let (kept, normals) = remove_outliers_with_normals(&fine_target, o, &config.normals)?;
+                    fine_normals = Some(normals);
+                    Ok(kept)
+                },
+            );
+            (s?, t?)
+        }
+        None => (fine_source, fine_target),
+    };
+    let outliers_s = seconds_since(&mut clock);
+    let mut stages = Vec::with_capacity(config.scales.len());
+    let mut stage_timings = Vec::with_capacity(config.scales.len());
     for &scale in &config.scales {
         let voxel_m = config.voxel_m * scale;
-        let target = prepare(target_m, voxel_m, config.outliers.as_ref())?;
-        let source = prepare(source_m, voxel_m, config.outliers.as_ref())?;
-        let needed = config.icp.min_correspondences.max(config.normals.k_neighbours);
+        let finest = voxel_m == finest_voxel_m;
+        let (source, target) = if finest {
+            (fine_source.clone(), fine_target.clone())
+        } else {
+            let (s, t) = rayon::join(|| voxel_downsample(source_m, voxel_m), || voxel_downsample(target_m, voxel_m));
+            (s?, t?)
+        };
+        let downsample_s = seconds_since(&mut clock);
+        let needed = config.icp.min_correspondences.max(if plane { config.normals.k_neighbours } else { 3 });
         if target.len() < needed || source.len() < needed {
             return Err(Error::Degenerate(format!(
                 "{} source and {} target points after {voxel_m} m voxels (need {needed})",
@@ -94,21 +197,56 @@ pub fn register_on(
                 target.len()
             )));
         }
-        let normals = estimate_normals(&target, &config.normals)?;
-        let indexed = IcpTarget::new(target, normals, config.correspondence_per_voxel * voxel_m)?;
-        let result = match gpu {
-            Some(ctx) => {
-                let nn = GpuVoxelHash::new(ctx, indexed.points_m(), indexed.max_correspondence_m())?;
-                icp_with(&source, &indexed, &nn, pose, &config.icp)?
-            }
-            None => icp(&source, &indexed, pose, &config.icp)?,
+        let normals = match (&fine_normals, plane) {
+            (Some(n), true) if finest => n.clone(),
+            (_, true) => estimate_normals(&target, &config.normals)?,
+            (_, false) => Vec::new(),
         };
-        tracing::debug!(voxel_m, iterations = result.iterations, rmse_m = result.inlier_rmse_m, "ICP stage");
-        pose = result.target_from_source;
-        total_iterations += result.iterations;
-        last = Some(result);
+        let normals_s = seconds_since(&mut clock);
+        let indexed = IcpTarget::new(target, normals, config.correspondence_per_voxel * voxel_m)?;
+        let gpu_nn = match gpu {
+            Some(ctx) => Some(GpuVoxelHash::new(ctx, indexed.points_m(), indexed.max_correspondence_m())?),
+            None => None,
+        };
+        let index_s = seconds_since(&mut clock);
+        stages.push(Stage { source_m: source, target: indexed, gpu_nn });
+        stage_timings.push(StageTimings { voxel_m, downsample_s, normals_s, index_s, icp_s: 0.0, iterations: 0 });
     }
-    let mut result = last.ok_or_else(|| Error::InvalidInput("no registration stage ran".into()))?;
+    let preprocess_s = started.elapsed().as_secs_f64();
+    let icp_started = clock;
+    let mut pose = target_from_source_init;
+    let mut total_iterations = 0;
+    let last_stage = stages.len() - 1;
+    let mut result = None;
+    for (k, stage) in stages.iter().enumerate() {
+        let nn: &dyn NearestNeighbours = match &stage.gpu_nn {
+            Some(g) => g,
+            None => stage.target.grid(),
+        };
+        let stage_config = if k == last_stage {
+            config.icp
+        } else {
+            IcpConfig {
+                convergence_translation_m: config.coarse_convergence_translation_m,
+                convergence_rotation_rad: config.coarse_convergence_rotation_rad,
+                ..config.icp
+            }
+        };
+        let descent = descend(&stage.source_m, &stage.target, nn, pose, &stage_config)?;
+        pose = descent.target_from_source;
+        total_iterations += descent.iterations;
+        if k == last_stage {
+            result = Some(summarise(&stage.source_m, &stage.target, nn, &descent, &stage_config)?);
+        }
+        let timing = &mut stage_timings[k];
+        timing.icp_s = seconds_since(&mut clock);
+        timing.iterations = descent.iterations;
+        tracing::debug!(voxel_m = timing.voxel_m, iterations = descent.iterations, ?timing, "ICP stage");
+    }
+    let icp_s = icp_started.elapsed().as_secs_f64();
+    let mut result = result.ok_or_else(|| Error::InvalidInput("no registration stage ran".into()))?;
     result.iterations = total_iterations;
-    Ok(result)
+    let timings = RegistrationTimings { preprocess_s, icp_s, finest_downsample_s, outliers_s, stages: stage_timings };
+    tracing::debug!(?timings, "registration timings");
+    Ok(TimedRegistration { result, timings })
 }

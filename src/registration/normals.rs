@@ -43,17 +43,45 @@ pub(crate) fn k_nearest_all(points_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>
         .collect())
 }
 
+/// The `k` nearest points of `points_m` to each of `queries_m`, sorted by distance.
+pub(crate) fn k_nearest_of(points_m: &[DVec3], queries_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>>> {
+    let k = NonZero::new(k.min(points_m.len()))
+        .ok_or_else(|| Error::InvalidInput("k-nearest neighbours of an empty cloud or with k = 0".into()))?;
+    let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
+    let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&entries)
+        .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
+    Ok(queries_m
+        .par_iter()
+        .map(|q| {
+            let q = q.to_array();
+            tree.query(&q).nearest_n::<SquaredEuclidean<f64>>(k).execute().iter().map(|r| r.item).collect()
+        })
+        .collect())
+}
+
 /// One normal per point, `None` where the neighbourhood does not define a plane.
 pub fn estimate_normals(points_m: &[DVec3], config: &NormalConfig) -> Result<Vec<Option<DVec3>>> {
     if config.k_neighbours < 3 {
         return Err(Error::InvalidInput(format!("normals need k >= 3 neighbours, got {}", config.k_neighbours)));
     }
     let neighbours = k_nearest_all(points_m, config.k_neighbours)?;
-    Ok(points_m
+    Ok(normals_from_neighbour_lists(points_m, &neighbours, config))
+}
+
+/// [`estimate_normals`] from precomputed neighbour lists (the first `k_neighbours` entries are used).
+pub(crate) fn normals_from_neighbour_lists(
+    points_m: &[DVec3],
+    neighbours: &[Vec<u32>],
+    config: &NormalConfig,
+) -> Vec<Option<DVec3>> {
+    points_m
         .par_iter()
-        .zip(&neighbours)
-        .map(|(&p, idx)| normal_from_neighbours(p, idx.iter().map(|&i| points_m[i as usize]), config))
-        .collect())
+        .zip(neighbours)
+        .map(|(&p, idx)| {
+            let idx = &idx[..idx.len().min(config.k_neighbours)];
+            normal_from_neighbours(p, idx.iter().map(|&i| points_m[i as usize]), config)
+        })
+        .collect()
 }
 
 fn normal_from_neighbours(

@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::normals::k_nearest_all;
+use super::normals::{k_nearest_all, k_nearest_of, normals_from_neighbour_lists, NormalConfig};
 use crate::Result;
 
 /// Options of [`remove_statistical_outliers`].
@@ -27,11 +27,18 @@ pub fn remove_statistical_outliers(points_m: &[DVec3], config: &OutlierConfig) -
         return Ok(points_m.to_vec());
     }
     let neighbours = k_nearest_all(points_m, config.k_neighbours + 1)?;
+    let keep = inlier_mask(points_m, &neighbours, config);
+    Ok(points_m.iter().zip(&keep).filter(|(_, &k)| k).map(|(&p, _)| p).collect())
+}
+
+/// Per point, whether it passes the test, from its neighbour lists (itself first, at least
+/// `k_neighbours + 1` long; any further entries are ignored).
+pub(crate) fn inlier_mask(points_m: &[DVec3], neighbours: &[Vec<u32>], config: &OutlierConfig) -> Vec<bool> {
     let mean_distance_m: Vec<f64> = points_m
         .iter()
-        .zip(&neighbours)
+        .zip(neighbours)
         .map(|(&p, idx)| {
-            let others = idx.iter().skip(1);
+            let others = idx.iter().skip(1).take(config.k_neighbours);
             others.map(|&i| (points_m[i as usize] - p).length()).sum::<f64>() / config.k_neighbours as f64
         })
         .collect();
@@ -40,7 +47,50 @@ pub fn remove_statistical_outliers(points_m: &[DVec3], config: &OutlierConfig) -
     let mean = mean_distance_m.iter().sum::<f64>() / n;
     let std = (mean_distance_m.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n).sqrt();
     let threshold_m = mean + config.std_ratio * std;
-    Ok(points_m.iter().zip(&mean_distance_m).filter(|(_, &d)| d <= threshold_m).map(|(&p, _)| p).collect())
+    mean_distance_m.iter().map(|&d| d <= threshold_m).collect()
+}
+
+/// [`remove_statistical_outliers`] followed by [`super::estimate_normals`] of the kept points, sharing
+/// one k-NN pass: a kept point whose neighbour list lost no point has the same neighbours among the
+/// kept ones, so only the others are queried again.
+pub(crate) fn remove_outliers_with_normals(
+    points_m: &[DVec3],
+    outliers: &OutlierConfig,
+    normals: &NormalConfig,
+) -> Result<(Vec<DVec3>, Vec<Option<DVec3>>)> {
+    let k = (outliers.k_neighbours + 1).max(normals.k_neighbours);
+    if points_m.len() <= k || outliers.k_neighbours == 0 || normals.k_neighbours < 3 {
+        let kept = remove_statistical_outliers(points_m, outliers)?;
+        let n = super::estimate_normals(&kept, normals)?;
+        return Ok((kept, n));
+    }
+    let neighbours = k_nearest_all(points_m, k)?;
+    let keep = inlier_mask(points_m, &neighbours, outliers);
+    let mut new_index = vec![u32::MAX; points_m.len()];
+    let mut kept = Vec::new();
+    for (i, (&p, _)) in points_m.iter().zip(&keep).enumerate().filter(|(_, (_, &k))| k) {
+        new_index[i] = kept.len() as u32;
+        kept.push(p);
+    }
+    let mut lists: Vec<Vec<u32>> = Vec::with_capacity(kept.len());
+    let mut stale = Vec::new();
+    for (i, idx) in neighbours.iter().enumerate().filter(|(i, _)| keep[*i]) {
+        let idx = &idx[..normals.k_neighbours];
+        if idx.iter().all(|&j| keep[j as usize]) {
+            lists.push(idx.iter().map(|&j| new_index[j as usize]).collect());
+        } else {
+            stale.push((lists.len(), points_m[i]));
+            lists.push(Vec::new());
+        }
+    }
+    if !stale.is_empty() {
+        let queries: Vec<DVec3> = stale.iter().map(|&(_, p)| p).collect();
+        for ((slot, _), list) in stale.iter().zip(k_nearest_of(&kept, &queries, normals.k_neighbours)?) {
+            lists[*slot] = list;
+        }
+    }
+    let n = normals_from_neighbour_lists(&kept, &lists, normals);
+    Ok((kept, n))
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! Voxel-grid downsampling: one centroid per occupied voxel, in a deterministic (sorted key) order.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::{Error, Result};
 
@@ -21,24 +22,45 @@ pub fn voxel_downsample(points_m: &[DVec3], voxel_m: f64) -> Result<Vec<DVec3>> 
     if let Some(i) = points_m.iter().position(|p| !p.is_finite()) {
         return Err(Error::InvalidInput(format!("point {i} is not finite: {:?}", points_m[i])));
     }
-    let mut keyed: Vec<([i64; 3], u32)> =
-        points_m.iter().enumerate().map(|(i, &p)| (voxel_key(p, voxel_m), i as u32)).collect();
-    // Sorting (key, index) pairs: equal keys keep input order, so sums below are order-fixed.
-    keyed.sort_unstable();
+    let keys: Vec<[i64; 3]> = points_m.par_iter().map(|&p| voxel_key(p, voxel_m)).collect();
+    let order = sorted_by_key(&keys);
     let mut out = Vec::new();
     let mut start = 0;
-    while start < keyed.len() {
-        let key = keyed[start].0;
+    while start < order.len() {
+        let key = keys[order[start] as usize];
         let mut end = start;
         let mut sum = DVec3::ZERO;
-        while end < keyed.len() && keyed[end].0 == key {
-            sum += points_m[keyed[end].1 as usize];
+        while end < order.len() && keys[order[end] as usize] == key {
+            sum += points_m[order[end] as usize];
             end += 1;
         }
         out.push(sum / (end - start) as f64);
         start = end;
     }
     Ok(out)
+}
+
+/// Point indices sorted by `(key, index)`: equal keys keep input order, so sums over a voxel are
+/// order-fixed, and the pairs are unique, so the parallel unstable sort has one possible result.
+fn sorted_by_key(keys: &[[i64; 3]]) -> Vec<u32> {
+    const BITS: u32 = 21;
+    let lo = keys.iter().fold([i64::MAX; 3], |m, k| [m[0].min(k[0]), m[1].min(k[1]), m[2].min(k[2])]);
+    let hi = keys.iter().fold([i64::MIN; 3], |m, k| [m[0].max(k[0]), m[1].max(k[1]), m[2].max(k[2])]);
+    let fits = (0..3).all(|a| hi[a].checked_sub(lo[a]).is_some_and(|span| span < 1 << BITS));
+    if fits {
+        // Offsets packed x | y | z into 63 bits keep the lexicographic key order; the index breaks ties.
+        let pack = |k: &[i64; 3]| {
+            let o = |a: usize| (k[a] - lo[a]) as u64;
+            (o(0) << (2 * BITS) | o(1) << BITS | o(2)) as u128
+        };
+        let mut packed: Vec<u128> = keys.par_iter().enumerate().map(|(i, k)| pack(k) << 32 | i as u128).collect();
+        packed.par_sort_unstable();
+        packed.into_par_iter().map(|v| v as u32).collect()
+    } else {
+        let mut keyed: Vec<([i64; 3], u32)> = keys.par_iter().enumerate().map(|(i, &k)| (k, i as u32)).collect();
+        keyed.par_sort_unstable();
+        keyed.into_par_iter().map(|(_, i)| i).collect()
+    }
 }
 
 #[cfg(test)]
@@ -52,5 +74,13 @@ mod tests {
         assert_eq!(out.len(), 2);
         assert!((out[0] - DVec3::splat(0.2)).length() < 1e-12);
         assert!((out[1] - DVec3::new(1.5, 0.0, 0.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn packed_and_wide_key_orders_agree() {
+        let keys = [[3, -1, 0], [-2, 5, 5], [3, -1, 0], [-2, 4, 9], [0, 0, 0]];
+        assert_eq!(sorted_by_key(&keys), vec![3, 1, 4, 0, 2]);
+        let wide = [[3, -1, 0], [-2, 5, 5], [3, -1, 0], [-2, 4, 9], [1 << 40, 0, 0]];
+        assert_eq!(sorted_by_key(&wide), vec![3, 1, 0, 2, 4]);
     }
 }

@@ -25,11 +25,20 @@ pub struct Neighbour {
 pub trait NearestNeighbours: Sync {
     /// One answer per query, in query order.
     fn nearest_indices(&self, queries_m: &[DVec3]) -> Result<Vec<Option<u32>>>;
+
+    /// The CPU grid itself, when this backend is one (ICP then queries it point by point, fused).
+    fn as_voxel_hash(&self) -> Option<&VoxelHashGrid> {
+        None
+    }
 }
 
 impl NearestNeighbours for VoxelHashGrid {
     fn nearest_indices(&self, queries_m: &[DVec3]) -> Result<Vec<Option<u32>>> {
         Ok(queries_m.par_iter().map(|&q| self.nearest(q).map(|n| n.index)).collect())
+    }
+
+    fn as_voxel_hash(&self) -> Option<&VoxelHashGrid> {
+        Some(self)
     }
 }
 
@@ -54,6 +63,26 @@ pub fn cell_hash(key: [i32; 3]) -> u32 {
         ^ (key[2] as u32).wrapping_mul(83_492_791)
 }
 
+/// The 27 cell offsets, the query's own cell first, then faces, edges and corners (nearest first).
+const SCAN_ORDER: [(i32, i32, i32); 27] = {
+    let mut order = [(0, 0, 0); 27];
+    let mut n = 0;
+    let mut ring = 0;
+    while ring <= 3 {
+        let mut i: i32 = 0;
+        while i < 27 {
+            let (dx, dy, dz) = (i / 9 - 1, (i / 3) % 3 - 1, i % 3 - 1);
+            if dx.abs() + dy.abs() + dz.abs() == ring {
+                order[n] = (dx, dy, dz);
+                n += 1;
+            }
+            i += 1;
+        }
+        ring += 1;
+    }
+    order
+};
+
 fn cell_of(point: DVec3, radius_m: f64) -> [i32; 3] {
     let c = (point / radius_m).floor();
     [c.x as i32, c.y as i32, c.z as i32]
@@ -76,8 +105,9 @@ impl VoxelHashGrid {
             )));
         }
         let mut keyed: Vec<([i32; 3], u32)> =
-            target_m.iter().enumerate().map(|(i, &p)| (cell_of(p, radius_m), i as u32)).collect();
-        keyed.sort_unstable();
+            target_m.par_iter().enumerate().map(|(i, &p)| (cell_of(p, radius_m), i as u32)).collect();
+        // (key, index) pairs are unique, so the parallel unstable sort has one possible result.
+        keyed.par_sort_unstable();
         let sorted_points_m = keyed.iter().map(|&(_, i)| target_m[i as usize]).collect();
         let sorted_index = keyed.iter().map(|&(_, i)| i).collect();
         let mut cells: Vec<([i32; 3], u32, u32)> = Vec::new();
@@ -152,22 +182,32 @@ impl VoxelHashGrid {
         }
         let centre = cell_of(query_m, self.radius_m);
         let radius_sq_m2 = self.radius_m * self.radius_m;
+        // Query position inside its cell, in cell units: gaps to the six faces for the pruning below.
+        let inside = query_m / self.radius_m - DVec3::new(centre[0] as f64, centre[1] as f64, centre[2] as f64);
+        let gap_m = |d: i32, f: f64| match d {
+            -1 => f * self.radius_m,
+            1 => (1.0 - f) * self.radius_m,
+            _ => 0.0,
+        };
         let mut best_index = NO_NEIGHBOUR;
         let mut best_sq_m2 = f64::INFINITY;
-        // The fixed 27-cell scan: dx, dy, dz in {-1, 0, 1}.
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let key = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
-                    let Some((start, count)) = self.find_cell(key) else { continue };
-                    for k in start..start + count {
-                        let d_sq = (query_m - self.sorted_points_m[k]).length_squared();
-                        let index = self.sorted_index[k];
-                        if d_sq <= radius_sq_m2 && (d_sq < best_sq_m2 || (d_sq == best_sq_m2 && index < best_index)) {
-                            best_sq_m2 = d_sq;
-                            best_index = index;
-                        }
-                    }
+        // The fixed 27-cell scan, centre cell first; a cell whose box lies farther than the best hit
+        // (or the radius) so far is skipped. The bound is shrunk by a relative 1e-9 against rounding,
+        // so ties are still scanned and the answer equals the exhaustive scan's.
+        for (dx, dy, dz) in SCAN_ORDER {
+            let (gx, gy, gz) = (gap_m(dx, inside.x), gap_m(dy, inside.y), gap_m(dz, inside.z));
+            let box_sq_m2 = (gx * gx + gy * gy + gz * gz) * (1.0 - 1e-9);
+            if box_sq_m2 > best_sq_m2.min(radius_sq_m2) {
+                continue;
+            }
+            let key = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
+            let Some((start, count)) = self.find_cell(key) else { continue };
+            for k in start..start + count {
+                let d_sq = (query_m - self.sorted_points_m[k]).length_squared();
+                let index = self.sorted_index[k];
+                if d_sq <= radius_sq_m2 && (d_sq < best_sq_m2 || (d_sq == best_sq_m2 && index < best_index)) {
+                    best_sq_m2 = d_sq;
+                    best_index = index;
                 }
             }
         }

@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use georay::geometry::Pose;
-use georay::registration::{matrix_text, pose_from_matrix_text, register_on, IcpConfig, IcpMethod, MultiScaleConfig};
+use georay::registration::{
+    matrix_text, pose_from_matrix_text, register_timed, IcpConfig, IcpMethod, MultiScaleConfig, TimedRegistration,
+};
 
 /// The ICP error metric on the command line.
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -69,7 +71,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
     let start = std::time::Instant::now();
-    let result = register_on(&source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
+    let TimedRegistration { result, timings } =
+        register_timed(&source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
     let elapsed_s = start.elapsed().as_secs_f64();
     let matrix = matrix_text(&result.target_from_source);
     if args.json {
@@ -80,6 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "source_points": source.len(), "target_points": target.len(),
             "backend": if gpu.is_some() { "gpu" } else { "cpu" },
             "target_from_source_matrix": rows, "result": result, "elapsed_s": elapsed_s,
+            "preprocess_s": timings.preprocess_s, "icp_s": timings.icp_s, "timings": timings,
         });
         crate::emit(&serde_json::to_string_pretty(&v)?)?;
     } else {
@@ -87,7 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         crate::emit(&format!(
             "method           {:?}\nfitness          {:.4}\ninlier rmse      {:.4} m\niterations       {}\n\
              correspondences  {}\nconverged        {}\ndegenerate       {} (min eigenvalue {:.3e})\n\
-             elapsed          {:.2} s",
+             elapsed          {:.3} s (preprocess {:.3} s, ICP {:.3} s)",
             result.method_used,
             result.fitness,
             result.inlier_rmse_m,
@@ -96,7 +100,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             result.converged,
             result.degenerate,
             result.degeneracy_min_eigenvalue,
-            elapsed_s
+            elapsed_s,
+            timings.preprocess_s,
+            timings.icp_s
         ))?;
     }
     Ok(())
