@@ -1,12 +1,14 @@
 //! georay's criterion benches: one binary sharing one GPU device, one module per area.
 
+mod backproject;
 mod project_points;
+mod render;
 
 use criterion::{criterion_group, criterion_main};
 
 criterion_group! {
     name = benches;
     config = criterion::Criterion::default().sample_size(10).warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(4));
-    targets = project_points::bench
+    targets = project_points::bench, render::bench, backproject::bench
 }
 criterion_main!(benches);

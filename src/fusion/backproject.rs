@@ -192,37 +192,16 @@ fn is_hidden(
     Ok(!map.is_visible(seen.pixel.x, seen.pixel.y, seen.depth_m, &options.depth_tolerance))
 }
 
-/// Half-size of the snapshot marker, pixels.
-pub const MARKER_RADIUS_PX: i64 = 9;
-
-/// Draw a magenta cross and circle centred on `pixel` (clipped to the image).
-pub fn draw_marker(image: &mut image::RgbImage, pixel: DVec2) {
-    const MAGENTA: image::Rgb<u8> = image::Rgb([255, 0, 255]);
-    let (cx, cy) = (pixel.x.round() as i64, pixel.y.round() as i64);
-    let (w, h) = (i64::from(image.width()), i64::from(image.height()));
-    let mut put = |x: i64, y: i64| {
-        if (0..w).contains(&x) && (0..h).contains(&y) {
-            image.put_pixel(x as u32, y as u32, MAGENTA);
-        }
-    };
-    for d in -MARKER_RADIUS_PX..=MARKER_RADIUS_PX {
-        put(cx + d, cy);
-        put(cx, cy + d);
-    }
-    let steps = 8 * MARKER_RADIUS_PX;
-    for k in 0..steps {
-        let a = std::f64::consts::TAU * k as f64 / steps as f64;
-        let r = MARKER_RADIUS_PX as f64;
-        put(cx + (r * a.cos()).round() as i64, cy + (r * a.sin()).round() as i64);
-    }
-}
-
-/// Read `image_path`, mark `pixel` and write the PNG `out_path` atomically.
+/// Read `image_path`, mark `pixel` (magenta cross and circle, georay-render's overlays) and write
+/// the PNG `out_path`.
 pub fn write_snapshot(image_path: &Path, pixel: DVec2, out_path: &Path) -> Result<()> {
-    let decoded = image::open(image_path).map_err(|e| Error::io(image_path, std::io::Error::other(e)))?;
-    let mut rgb = decoded.to_rgb8();
-    draw_marker(&mut rgb, pixel);
-    crate::io::write_atomically(out_path, |f| {
-        rgb.write_to(f, image::ImageFormat::Png).map_err(|e| Error::io(out_path, std::io::Error::other(e)))
-    })
+    use crate::report::snapshots;
+    let mut image = snapshots::load_image(image_path, 1.0)?;
+    snapshots::draw_point_marker(
+        &mut image,
+        snapshots::overlay_px(pixel),
+        snapshots::MARKER_RADIUS_PX,
+        snapshots::MAGENTA,
+    );
+    snapshots::save_png(out_path, &image)
 }

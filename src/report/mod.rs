@@ -2,3 +2,4 @@
 
 pub mod colormap;
 pub mod overlay;
+pub mod snapshots;

@@ -16,6 +16,7 @@ mod kitti_projection;
 mod project_files;
 mod project_points_backends;
 mod qc_backproject;
+mod qc_snapshots;
 mod registration;
 mod shader_validation;
 mod sim_world;

@@ -9,6 +9,7 @@ use georay::fusion::backproject::{backproject_in, write_snapshot, BackprojectOpt
 use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
 use georay::project::Project;
+use georay::report::snapshots::{write_backprojection_snapshots, BackprojectionSnapshots};
 
 /// Arguments of `georay backproject`.
 #[derive(clap::Args)]
@@ -21,7 +22,9 @@ pub struct Args {
     /// Only images whose centre is within this distance of the point, metres.
     #[arg(long, default_value_t = 100.0)]
     max_range_m: f64,
-    /// Write a PNG of the nearest image with the point marked (magenta).
+    /// Folder for closest.png (the nearest image, point marked in magenta and labelled) and
+    /// strip.png (the following images of that camera); a path ending in .png gets only the
+    /// marked nearest image.
     #[arg(long)]
     snapshot: Option<PathBuf>,
     /// Print JSON.
@@ -44,14 +47,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let catalog = ImageCatalog::from_project(&project, &trajectory)?;
     let options = BackprojectOptions { max_range_m: args.max_range_m, ..Default::default() };
     let result = backproject_in(&catalog, args.point, &options)?;
-    if let (Some(out), Some(hit)) = (&args.snapshot, result.hits.first()) {
-        let camera = catalog.camera_of(hit.image_index).context("hit names no camera")?;
-        let image_path = camera.images_dir.join(&hit.image);
-        write_snapshot(&image_path, hit.pixel, out)
-            .with_context(|| format!("cannot write snapshot of {}", image_path.display()))?;
+    let mut snapshots: Option<BackprojectionSnapshots> = None;
+    match (&args.snapshot, result.hits.first()) {
+        (Some(out), Some(hit)) if out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) => {
+            let camera = catalog.camera_of(hit.image_index).context("hit names no camera")?;
+            let image_path = camera.images_dir.join(&hit.image);
+            write_snapshot(&image_path, hit.pixel, out)
+                .with_context(|| format!("cannot write snapshot of {}", image_path.display()))?;
+        }
+        (Some(dir), Some(_)) => {
+            snapshots = write_backprojection_snapshots(&catalog, &result, dir)
+                .with_context(|| format!("cannot write snapshots into {}", dir.display()))?;
+            if let Some(s) = &snapshots {
+                let text = serde_json::to_string_pretty(s)?;
+                let path = dir.join("snapshots.json");
+                std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+            }
+        }
+        _ => {}
     }
     if args.json {
-        return crate::emit(&serde_json::to_string_pretty(&result)?);
+        #[derive(serde::Serialize)]
+        struct Out<'a> {
+            #[serde(flatten)]
+            result: &'a georay::fusion::backproject::BackprojectionResult,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            snapshots: Option<&'a BackprojectionSnapshots>,
+        }
+        let out = Out { result: &result, snapshots: snapshots.as_ref() };
+        return crate::emit(&serde_json::to_string_pretty(&out)?);
     }
     let p = result.point_in_world;
     crate::emit(&format!(
@@ -73,8 +97,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if result.hits.is_empty() {
         crate::emit("  no image sees this point")?;
     }
-    if let (Some(out), false) = (&args.snapshot, result.hits.is_empty()) {
-        crate::emit(&format!("snapshot: {}", out.display()))?;
+    match (&args.snapshot, &snapshots) {
+        (_, Some(s)) => {
+            crate::emit(&format!("snapshot: {}", s.closest_png.display()))?;
+            if let Some(strip) = &s.strip_png {
+                crate::emit(&format!("strip of {} images: {}", s.strip_images.len(), strip.display()))?;
+            }
+        }
+        (Some(out), None) if !result.hits.is_empty() => crate::emit(&format!("snapshot: {}", out.display()))?,
+        _ => {}
     }
     Ok(())
 }

@@ -6,6 +6,7 @@ mod cmd_demo;
 mod cmd_gpu_info;
 mod cmd_inspect;
 mod cmd_intersect;
+mod cmd_qc;
 mod cmd_register;
 mod cmd_sim;
 mod demo_steps;
@@ -42,6 +43,8 @@ enum Command {
     Backproject(cmd_backproject::Args),
     /// Least-squares intersection of pixel measurements in two or more images.
     Intersect(cmd_intersect::Args),
+    /// Calibration QC against a truth: report.json and a PNG per camera.
+    Qc(cmd_qc::Args),
 }
 
 /// Print a line on stdout; a closed pipe (`georay inspect f | head`) ends output quietly instead
@@ -69,6 +72,7 @@ fn main() -> ExitCode {
         Command::Register(args) => cmd_register::run(args),
         Command::Backproject(args) => cmd_backproject::run(args),
         Command::Intersect(args) => cmd_intersect::run(args),
+        Command::Qc(args) => cmd_qc::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
