@@ -10,14 +10,12 @@ use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::Instant;
 
-use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use super::colorize_blend::{ColorPolicy, Observation, PointColor};
 use super::colorize_images::{ImageCache, ImageCatalogue};
-use super::depth_map::{splat_projected, DepthTolerance};
-use super::projection::project_world_points;
+use super::depth_map::{splat_projected, splat_projected_cpu, BinnedPoints, DepthTolerance, ImageView};
 use crate::gpu::GpuContext;
 use crate::io::{
     open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
@@ -142,15 +140,22 @@ pub fn colorize_file(
     };
     run.summary.images_in_project = catalogue.images.len() as u64 + catalogue.images_outside_trajectory;
     run.summary.images_outside_trajectory = catalogue.images_outside_trajectory;
-    let mut prev: Option<PointChunk> = None;
-    let mut cur = reader.next_chunk(options.chunk_points)?;
-    while let Some(chunk) = cur {
-        let next = reader.next_chunk(options.chunk_points)?;
-        let coloured = run.colour_chunk(prev.as_ref(), &chunk, next.as_ref())?;
+    // Each chunk is binned once and serves as context for its neighbours.
+    let mut prev: Option<BinnedPoints> = None;
+    let mut cur = reader.next_chunk(options.chunk_points)?.map(|c| {
+        let b = BinnedPoints::new(&c.positions_m);
+        (c, b)
+    });
+    while let Some((chunk, binned)) = cur {
+        let next = reader.next_chunk(options.chunk_points)?.map(|c| {
+            let b = BinnedPoints::new(&c.positions_m);
+            (c, b)
+        });
+        let coloured = run.colour_chunk(prev.as_ref(), &chunk, &binned, next.as_ref().map(|n| &n.1))?;
         writer.write_chunk(&coloured)?;
         run.summary.points_in += chunk.len() as u64;
         progress(run.summary.points_in, total);
-        prev = Some(chunk);
+        prev = Some(binned);
         cur = next;
     }
     writer.finish()?;
@@ -176,6 +181,25 @@ struct Run<'a> {
     summary: ColorizeSummary,
 }
 
+/// Split `colours` (in `binned` order) into the kept bins' slices: (slice, first point, offset of
+/// its projections).
+fn bin_jobs<'c>(
+    colours: &'c mut [PointColor],
+    binned: &BinnedPoints,
+    kept: &[(usize, usize)],
+) -> Vec<(&'c mut [PointColor], usize, usize)> {
+    let mut jobs = Vec::with_capacity(kept.len());
+    let (mut rest, mut consumed) = (colours, 0);
+    for &(bin_index, offset) in kept {
+        let Some(bin) = binned.bins.get(bin_index) else { continue };
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut(bin.start - consumed);
+        let (mine, tail) = tail.split_at_mut(bin.end - bin.start);
+        jobs.push((mine, bin.start, offset));
+        (rest, consumed) = (tail, bin.end);
+    }
+    jobs
+}
+
 fn time_span_s(chunk: &PointChunk) -> Option<(f64, f64)> {
     let times = chunk.gps_time_s.as_ref()?;
     let (lo, hi) = times
@@ -188,14 +212,12 @@ fn time_span_s(chunk: &PointChunk) -> Option<(f64, f64)> {
 impl Run<'_> {
     fn colour_chunk(
         &mut self,
-        prev: Option<&PointChunk>,
+        prev: Option<&BinnedPoints>,
         cur: &PointChunk,
-        next: Option<&PointChunk>,
+        binned: &BinnedPoints,
+        next: Option<&BinnedPoints>,
     ) -> Result<PointChunk> {
         self.summary.chunks += 1;
-        let prev_len = prev.map_or(0, PointChunk::len);
-        let context: Vec<DVec3> =
-            prev.into_iter().chain([cur]).chain(next).flat_map(|c| c.positions_m.iter().copied()).collect();
         let span = time_span_s(cur);
         let candidates = self.catalogue.candidates(span, self.options.time_window_s);
         if candidates.is_empty() {
@@ -203,52 +225,74 @@ impl Run<'_> {
             tracing::warn!(chunk = self.summary.chunks, "no image timestamp within the chunk's time window");
         }
         self.cache.retain(&candidates);
-        let mut colours = vec![PointColor::default(); cur.len()];
+        // Colours in `binned` order; scattered back to the chunk's order at the end.
+        let mut sorted_colours = vec![PointColor::default(); cur.len()];
         let (o, tol) = (self.options, self.options.depth_tolerance);
+        let (mut scratch, mut projected) = (Vec::new(), Vec::new());
+        let times = cur.gps_time_s.as_deref();
         for id in candidates {
             let Some(im) = self.catalogue.images.get(id as usize) else { continue };
             let camera = &self.catalogue.cameras[im.camera_index];
             let mask = self.catalogue.masks[im.camera_index].as_ref();
             let project_gpu = self.gpu.map(|(c, p)| (c, p.project_pipeline()));
-            let projected = project_world_points(project_gpu, camera, &im.camera_from_world, &context)?;
-            let cur_proj = &projected[prev_len..prev_len + cur.len()];
+            let view = ImageView::new(camera, &im.camera_from_world)?;
+            projected.clear();
+            let kept = view.project_bins(project_gpu, binned, &mut scratch, &mut projected)?;
             // Frustum test before decoding: skip images none of the chunk's points fall in.
-            if !cur_proj.iter().any(|p| p.code == 0) {
+            if !projected.iter().any(|p| p.code == 0) {
                 continue;
             }
             let Some(img) = self.cache.get(self.catalogue, id, o.normalize_exposure) else { continue };
             let depth = if o.depth_test {
-                Some(splat_projected(self.gpu, camera, &projected, o.splat_radius_px)?)
+                let cur_len = projected.len();
+                for neighbour in [prev, next].into_iter().flatten() {
+                    view.project_bins(project_gpu, neighbour, &mut scratch, &mut projected)?;
+                }
+                let map = match self.gpu {
+                    Some(g) => splat_projected(Some(g), camera, &projected, o.splat_radius_px)?,
+                    None => splat_projected_cpu(camera, &projected, o.splat_radius_px)?,
+                };
+                projected.truncate(cur_len);
+                Some(map)
             } else {
                 None
             };
-            let times = cur.gps_time_s.as_deref();
-            let (tests, seen) = colours
-                .par_iter_mut()
-                .zip(cur_proj.par_iter())
-                .enumerate()
-                .map(|(i, (pc, p))| {
-                    if p.code != 0 {
-                        return (0u64, 0u64);
+            let jobs = bin_jobs(&mut sorted_colours, binned, &kept);
+            let (tests, seen) = jobs
+                .into_par_iter()
+                .map(|(colours, start, offset)| {
+                    let proj = &projected[offset..offset + colours.len()];
+                    let mut counts = (0u64, 0u64);
+                    for (k, (pc, p)) in colours.iter_mut().zip(proj).enumerate() {
+                        if p.code != 0 {
+                            continue;
+                        }
+                        counts.0 += 1;
+                        let (u, v, d) = (f64::from(p.u_px), f64::from(p.v_px), f64::from(p.depth_m));
+                        let unmasked = mask.is_none_or(|m| m.allows(p.u_px, p.v_px));
+                        if !unmasked || depth.as_ref().is_some_and(|dm| !dm.is_visible(u, v, d, &tol)) {
+                            continue;
+                        }
+                        counts.1 += 1;
+                        let j = start + k;
+                        let in_camera = im.camera_from_world.transform_point(binned.positions_m[j]);
+                        let range_m = in_camera.length();
+                        let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
+                        let time_gap_s = times.map(|t| (t[binned.order[j]] - im.time_s).abs());
+                        let rgb = img.sample_bilinear(p.u_px, p.v_px);
+                        pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
                     }
-                    let (u, v, d) = (f64::from(p.u_px), f64::from(p.v_px), f64::from(p.depth_m));
-                    let unmasked = mask.is_none_or(|m| m.allows(p.u_px, p.v_px));
-                    if !unmasked || depth.as_ref().is_some_and(|dm| !dm.is_visible(u, v, d, &tol)) {
-                        return (1, 0);
-                    }
-                    let in_camera = im.camera_from_world.transform_point(cur.positions_m[i]);
-                    let range_m = in_camera.length();
-                    let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
-                    let time_gap_s = times.map(|t| (t[i] - im.time_s).abs());
-                    let rgb = img.sample_bilinear(p.u_px, p.v_px);
-                    pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
-                    (1, 1)
+                    counts
                 })
                 .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
             self.summary.visibility_tests += tests;
             if seen > 0 {
                 self.used.insert(id);
             }
+        }
+        let mut colours = vec![PointColor::default(); cur.len()];
+        for (&i, c) in binned.order.iter().zip(sorted_colours) {
+            colours[i] = c;
         }
         self.summary.points_coloured += colours.iter().filter(|c| c.is_coloured()).count() as u64;
         let mut out = cur.clone();

@@ -1,13 +1,16 @@
 //! Per-image depth maps (z-buffers) of a point cloud, for occlusion tests: GPU kernel or CPU twin.
 
-use glam::DVec3;
+use std::sync::atomic::{AtomicU32, Ordering};
 
-use crate::camera::Camera;
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use crate::camera::{Camera, CameraModel};
 use crate::cpu;
-use crate::fusion::projection::project_world_points;
-use crate::geometry::Pose;
+use crate::fusion::projection::{project_params, project_world_points};
+use crate::geometry::{LocalOrigin, Pose};
 use crate::gpu::GpuContext;
-use crate::kernels::project_points::ProjectedPoint;
+use crate::kernels::project_points::{ProjectParams, ProjectPointsPipeline, ProjectedPoint};
 use crate::kernels::splat_depth::{SplatDepthPipeline, SplatParams, EMPTY_DEPTH_BITS};
 use crate::{Error, Result};
 
@@ -154,4 +157,214 @@ pub fn build_depth_map(
     splat_radius_px: u32,
 ) -> Result<DepthMap> {
     build_depth_map_and_projection(gpu, camera, camera_from_world, points_in_world, splat_radius_px).map(|(m, _)| m)
+}
+
+/// Edge of the cubic cells a chunk's points are binned in for per-image culling, metres.
+pub const CULL_CELL_M: f64 = 2.0;
+
+/// One cell of [`BinnedPoints`]: a range of its reordered points and their bounding sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointBin {
+    /// First point (index into [`BinnedPoints::positions_m`]).
+    pub start: usize,
+    /// One past the last point.
+    pub end: usize,
+    /// Centre of the points' bounding box, mapping frame.
+    pub centre_m: DVec3,
+    /// Half the box's diagonal (infinite for the bin of non-finite points: never culled).
+    pub radius_m: f64,
+}
+
+/// A chunk's points grouped by [`CULL_CELL_M`] cells (cell order, then input order), so an image
+/// projects only the cells its frustum may contain.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BinnedPoints {
+    /// Positions in cell order.
+    pub positions_m: Vec<DVec3>,
+    /// `order[j]` = index in the chunk of `positions_m[j]`.
+    pub order: Vec<usize>,
+    /// The cells, in order, covering `positions_m` exactly.
+    pub bins: Vec<PointBin>,
+}
+
+impl BinnedPoints {
+    /// Bin `points` (deterministic: a total order on (cell, index)).
+    pub fn new(points: &[DVec3]) -> Self {
+        let key = |i: usize| {
+            let p = points[i];
+            if !p.is_finite() {
+                return (1u8, 0i64, 0i64, 0i64, i);
+            }
+            let c = (p / CULL_CELL_M).floor();
+            (0u8, c.x as i64, c.y as i64, c.z as i64, i)
+        };
+        let mut keys: Vec<_> = (0..points.len()).into_par_iter().map(key).collect();
+        keys.par_sort_unstable();
+        let order: Vec<usize> = keys.iter().map(|k| k.4).collect();
+        let positions_m: Vec<DVec3> = order.iter().map(|&i| points[i]).collect();
+        let mut bins = Vec::new();
+        let mut start = 0;
+        while start < keys.len() {
+            let cell = |k: &(u8, i64, i64, i64, usize)| (k.0, k.1, k.2, k.3);
+            let first = cell(&keys[start]);
+            let end = start + keys[start..].iter().take_while(|k| cell(k) == first).count();
+            let (lo, hi) = positions_m[start..end]
+                .iter()
+                .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(a, b), p| {
+                    (a.min(*p), b.max(*p))
+                });
+            let finite = keys[start].0 == 0;
+            let (centre_m, radius_m) =
+                if finite { ((lo + hi) * 0.5, (hi - lo).length() * 0.5) } else { (DVec3::ZERO, f64::INFINITY) };
+            bins.push(PointBin { start, end, centre_m, radius_m });
+            start = end;
+        }
+        Self { positions_m, order, bins }
+    }
+}
+
+/// One image's projection set-up: the kernel parameters, the local origin (camera centre, as
+/// [`project_world_points`] uses) and a conservative frustum for culling bins.
+#[derive(Debug, Clone)]
+pub struct ImageView {
+    params: ProjectParams,
+    origin: LocalOrigin,
+    camera_from_world: Pose,
+    equirectangular: bool,
+    min_depth_m: f64,
+    max_range_m: f64,
+    /// Unit normals of planes through the camera centre; a point is outside where `n.p > 0`.
+    planes: Vec<DVec3>,
+}
+
+/// Pixels sampled along each image edge to bound the frustum.
+const EDGE_SAMPLES: u32 = 32;
+
+impl ImageView {
+    /// Set up `camera` seen from `camera_from_world`.
+    pub fn new(camera: &Camera, camera_from_world: &Pose) -> Result<Self> {
+        if !camera_from_world.is_finite() {
+            return Err(Error::InvalidInput("camera_from_world pose is not finite".into()));
+        }
+        let origin = LocalOrigin::new(camera_from_world.inverse().translation);
+        let params = project_params(camera, camera_from_world, &origin);
+        let equirectangular = matches!(camera.model, CameraModel::Equirectangular);
+        let planes = if equirectangular { Vec::new() } else { frustum_planes(camera).unwrap_or_default() };
+        let (min_depth_m, max_range_m) = (camera.min_depth_m, camera.max_range_m);
+        Ok(Self {
+            params,
+            origin,
+            camera_from_world: *camera_from_world,
+            equirectangular,
+            min_depth_m,
+            max_range_m,
+            planes,
+        })
+    }
+
+    /// false only when no point of `bin` can project into the image (padded for f32 rounding).
+    pub fn may_see(&self, bin: &PointBin) -> bool {
+        let c = self.camera_from_world.transform_point(bin.centre_m);
+        let range = c.length();
+        let r = bin.radius_m * (1.0 + 1e-6) + 0.01 + 1e-4 * range;
+        if !r.is_finite() || !range.is_finite() {
+            return true;
+        }
+        let near = if self.equirectangular { range } else { c.z };
+        !(near + r < self.min_depth_m || range - r > self.max_range_m || self.planes.iter().any(|n| n.dot(c) > r))
+    }
+
+    /// Project the bins of `points` this view may see, appending to `out` (bin by bin, in order;
+    /// `scratch` is reused for the f32 local coordinates). Returns (bin index, offset in `out`).
+    pub fn project_bins(
+        &self,
+        gpu: Option<(&GpuContext, &ProjectPointsPipeline)>,
+        points: &BinnedPoints,
+        scratch: &mut Vec<f32>,
+        out: &mut Vec<ProjectedPoint>,
+    ) -> Result<Vec<(usize, usize)>> {
+        scratch.clear();
+        let mut kept = Vec::new();
+        let base = out.len();
+        let mut offset = base;
+        for (i, bin) in points.bins.iter().enumerate().filter(|(_, b)| self.may_see(b)) {
+            kept.push((i, offset));
+            offset += bin.end - bin.start;
+            let slice = points.positions_m.get(bin.start..bin.end).unwrap_or_default();
+            scratch.extend(slice.iter().flat_map(|p| self.origin.to_local_f32(*p).to_array()));
+        }
+        match gpu {
+            Some((ctx, pipeline)) => out.extend(pipeline.dispatch(ctx, &self.params, scratch)?),
+            None => {
+                let unset = ProjectedPoint { u_px: f32::NAN, v_px: f32::NAN, depth_m: f32::NAN, code: u32::MAX };
+                out.resize(offset, unset);
+                cpu::project_points::project_points(&self.params, scratch, &mut out[base..]);
+            }
+        }
+        Ok(kept)
+    }
+}
+
+/// Planes bounding the rays of the image's border pixels (normalized-coordinate box, padded 5 %
+/// + 0.01); None (no angular culling) where some border pixel has no ray.
+fn frustum_planes(camera: &Camera) -> Option<Vec<DVec3>> {
+    let (w, h) = (f64::from(camera.width_px), f64::from(camera.height_px));
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for k in 0..=EDGE_SAMPLES {
+        let t = f64::from(k) / f64::from(EDGE_SAMPLES);
+        let (x, y) = (-0.5 + t * w, -0.5 + t * h);
+        for px in [DVec2::new(x, -0.5), DVec2::new(x, h - 0.5), DVec2::new(-0.5, y), DVec2::new(w - 0.5, y)] {
+            let ray = camera.pixel_to_ray(px).ok()?;
+            if ray.z.is_nan() || ray.z <= 1e-6 {
+                return None;
+            }
+            let n = DVec2::new(ray.x / ray.z, ray.y / ray.z);
+            (lo, hi) = (lo.min(n), hi.max(n));
+        }
+    }
+    let pad = (hi - lo) * 0.05 + 0.01;
+    let (lo, hi) = (lo - pad, hi + pad);
+    let planes = [
+        DVec3::new(1.0, 0.0, -hi.x),
+        DVec3::new(-1.0, 0.0, lo.x),
+        DVec3::new(0.0, 1.0, -hi.y),
+        DVec3::new(0.0, -1.0, lo.y),
+    ];
+    planes.iter().all(|n| n.is_finite()).then(|| planes.iter().map(|n| n.normalize()).collect())
+}
+
+/// CPU depth map of `projected` with the same bits as the `splat_depth` twin, in
+/// O(points + pixels * r): nearest depth per centre pixel (padded by r so clipping matches), then a
+/// separable (2r+1) min filter. The minimum is order-independent: deterministic for any threads.
+pub fn splat_projected_cpu(camera: &Camera, projected: &[ProjectedPoint], splat_radius_px: u32) -> Result<DepthMap> {
+    if splat_radius_px > MAX_SPLAT_RADIUS_PX || camera.width_px == 0 || camera.height_px == 0 {
+        return splat_projected(None, camera, projected, splat_radius_px);
+    }
+    let (w, h, r) = (camera.width_px as usize, camera.height_px as usize, splat_radius_px as usize);
+    let (pw, ph) = (w + 2 * r, h + 2 * r);
+    let centres: Vec<AtomicU32> = (0..pw * ph).map(|_| AtomicU32::new(EMPTY_DEPTH_BITS)).collect();
+    projected.par_chunks(16 * 1024).for_each(|pts| {
+        for p in pts.iter().filter(|p| p.code == 0 && p.depth_m > 0.0 && p.depth_m <= f32::MAX) {
+            let cu = i64::from((p.u_px + 0.5).floor() as i32) + r as i64;
+            let cv = i64::from((p.v_px + 0.5).floor() as i32) + r as i64;
+            if (0..pw as i64).contains(&cu) && (0..ph as i64).contains(&cv) {
+                centres[cv as usize * pw + cu as usize].fetch_min(p.depth_m.to_bits(), Ordering::Relaxed);
+            }
+        }
+    });
+    let centres: Vec<u32> = centres.into_iter().map(AtomicU32::into_inner).collect();
+    // Horizontal pass: padded row cv, output column x covers padded columns x..=x+2r.
+    let mut rows = vec![EMPTY_DEPTH_BITS; ph * w];
+    rows.par_chunks_mut(w).zip(centres.par_chunks(pw)).for_each(|(out, row)| {
+        for (x, o) in out.iter_mut().enumerate() {
+            *o = row[x..=x + 2 * r].iter().copied().min().unwrap_or(EMPTY_DEPTH_BITS);
+        }
+    });
+    let mut bits = vec![EMPTY_DEPTH_BITS; w * h];
+    bits.par_chunks_mut(w).enumerate().for_each(|(y, out)| {
+        for (x, o) in out.iter_mut().enumerate() {
+            *o = (y..=y + 2 * r).map(|py| rows[py * w + x]).min().unwrap_or(EMPTY_DEPTH_BITS);
+        }
+    });
+    Ok(DepthMap::from_depth_bits(camera.width_px, camera.height_px, &bits))
 }

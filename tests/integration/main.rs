@@ -5,6 +5,7 @@ mod common;
 mod camera_models;
 mod camera_opencv;
 mod colorize;
+mod colorize_backends;
 mod demo_cli;
 mod depth_map_backends;
 mod gpu_context;
