@@ -269,3 +269,60 @@ fn kitti_frames_gpu_matches_cpu_twin_except_at_image_edges() {
         assert!(mismatched <= 10, "{}: {mismatched} code flips", frame.name);
     }
 }
+
+/// Overlay colour of projected points (absent from KITTI street scenes).
+const OVERLAY_MAGENTA: [u8; 4] = [255, 0, 255, 255];
+/// Magenta pixels a usable labelled box must hold in the rendered overlay (fraction of its area).
+const MIN_OVERLAY_COVERAGE: f64 = 0.02;
+
+#[test]
+fn kitti_rendered_overlay_shows_points_on_the_labelled_objects() {
+    use georay_render::overlay::{draw_marker, stroke_rect, Marker, Rect};
+    let Some(frames) = frames() else { return };
+    let dir = shared_data("kitti_object_3frames").unwrap();
+    let out_dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let mut boxes_checked = 0;
+    for frame in &frames {
+        let rgb = georay::io::read_image(&dir.join(format!("image_2/{}.png", frame.name))).unwrap();
+        let rgba: Vec<u8> = rgb.pixels().flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+        let mut overlay = georay_render::RgbaImage::from_rgba(rgb.width(), rgb.height(), rgba).unwrap();
+        for p in project(frame, None).iter().filter(|p| p.code == 0) {
+            draw_marker(&mut overlay, glam::Vec2::new(p.u_px, p.v_px), Marker::Disc, 2.0, OVERLAY_MAGENTA);
+        }
+        for label in &frame.labels {
+            let usable = matches!(label.kind.as_str(), "Car" | "Pedestrian" | "Cyclist")
+                && label.truncated <= MAX_TRUNCATION
+                && label.occluded <= MAX_OCCLUSION
+                && label.location_m.z < 40.0;
+            if !usable {
+                continue;
+            }
+            let [left, top, right, bottom] = label.bbox_px.map(|v| v.round() as i64);
+            let mut magenta = 0usize;
+            for y in top.max(0)..=bottom.min(overlay.height as i64 - 1) {
+                for x in left.max(0)..=right.min(overlay.width as i64 - 1) {
+                    magenta += usize::from(overlay.pixel(x as u32, y as u32) == Some(OVERLAY_MAGENTA));
+                }
+            }
+            let area = ((right - left + 1) * (bottom - top + 1)) as f64;
+            let coverage = magenta as f64 / area;
+            eprintln!(
+                "{}: {} at {:.1} m: {:.1} % of its box is overlay",
+                frame.name,
+                label.kind,
+                label.location_m.z,
+                100.0 * coverage
+            );
+            assert!(coverage >= MIN_OVERLAY_COVERAGE, "{}: {} box only {coverage} covered", frame.name, label.kind);
+            boxes_checked += 1;
+        }
+        for label in &frame.labels {
+            let [l, t, r, b] = label.bbox_px;
+            let rect = Rect::new(l as i32, t as i32, (r - l) as u32, (b - t) as u32);
+            stroke_rect(&mut overlay, rect, 2, [0, 255, 0, 255]);
+        }
+        // Evidence for a person: target/<profile>/tmp/kitti_overlay_<frame>.png
+        georay_render::write_png(&out_dir.join(format!("kitti_overlay_{}.png", frame.name)), &overlay).unwrap();
+    }
+    assert!(boxes_checked >= 2, "usable near labelled boxes: {boxes_checked}");
+}
