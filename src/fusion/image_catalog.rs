@@ -94,6 +94,33 @@ impl ImageCatalog {
         Self::new(cameras, images, unposed_images)
     }
 
+    /// One catalogue over several datasets (dates, platforms), each a project with its trajectory,
+    /// all in the same mapping frame. With more than one project, cameras are named
+    /// `dataset/camera` (the project's first dataset name, else `project<i>`; `name#<i>` when two
+    /// projects share a name) so names stay unique.
+    pub fn from_projects(projects: &[(Project, Trajectory)]) -> Result<Self> {
+        if let [(project, trajectory)] = projects {
+            return Self::from_project(project, trajectory);
+        }
+        let (mut cameras, mut images, mut unposed_images) = (Vec::new(), Vec::new(), 0);
+        let mut prefixes = std::collections::HashSet::new();
+        for (i, (project, trajectory)) in projects.iter().enumerate() {
+            let one = Self::from_project(project, trajectory)?;
+            let mut prefix = project.datasets.first().map_or_else(|| format!("project{i}"), |d| d.name.clone());
+            if !prefixes.insert(prefix.clone()) {
+                prefix = format!("{prefix}#{i}");
+                prefixes.insert(prefix.clone());
+            }
+            let offset = cameras.len();
+            cameras
+                .extend(one.cameras.into_iter().map(|c| CatalogCamera { name: format!("{prefix}/{}", c.name), ..c }));
+            images
+                .extend(one.images.into_iter().map(|im| CatalogImage { camera_index: im.camera_index + offset, ..im }));
+            unposed_images += one.unposed_images;
+        }
+        Self::new(cameras, images, unposed_images)
+    }
+
     /// A catalogue of given cameras and posed images; poses must be finite.
     pub fn new(cameras: Vec<CatalogCamera>, images: Vec<CatalogImage>, unposed_images: usize) -> Result<Self> {
         let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();

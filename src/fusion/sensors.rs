@@ -10,12 +10,17 @@ use crate::{Error, Result};
 pub fn camera_from_spec(name: &str, spec: &CameraModelSpec) -> Result<Camera> {
     let intrinsics = Intrinsics { fx: spec.fx, fy: spec.fy, cx: spec.cx, cy: spec.cy };
     match spec.model {
+        // An empty distortion list (allowed by the project file) means no distortion.
+        CameraModelKind::Pinhole if spec.distortion.is_empty() => {
+            Ok(Camera::pinhole(spec.width, spec.height, intrinsics, BrownConrady::default()))
+        }
         CameraModelKind::Pinhole => {
             let d = BrownConrady::from_opencv(&spec.distortion)
                 .map_err(|e| Error::InvalidInput(format!("camera {name}: {e}")))?;
             Ok(Camera::pinhole(spec.width, spec.height, intrinsics, d))
         }
         CameraModelKind::Fisheye => match spec.distortion.as_slice() {
+            [] => Ok(Camera::fisheye(spec.width, spec.height, intrinsics, KannalaBrandt::default())),
             &[k1, k2, k3, k4] => {
                 Ok(Camera::fisheye(spec.width, spec.height, intrinsics, KannalaBrandt { k1, k2, k3, k4 }))
             }

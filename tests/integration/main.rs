@@ -2,10 +2,12 @@
 
 mod common;
 
+mod backproject_datasets;
 mod camera_models;
 mod camera_opencv;
 mod colorize;
 mod colorize_backends;
+mod colorize_cli;
 mod demo_cli;
 mod depth_map_backends;
 mod gpu_context;

@@ -14,8 +14,10 @@ use georay::report::snapshots::{write_backprojection_snapshots, BackprojectionSn
 /// Arguments of `georay backproject`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Project file (TOML).
-    project: PathBuf,
+    /// Project file(s) (TOML): several datasets (dates, platforms) in one mapping frame are
+    /// searched together; their cameras are then named DATASET/CAMERA.
+    #[arg(required = true)]
+    projects: Vec<PathBuf>,
     /// The point in the mapping frame, metres: X,Y,Z.
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     point: DVec3,
@@ -42,9 +44,13 @@ fn parse_point(text: &str) -> Result<DVec3, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let project = Project::load(&args.project)?;
-    let trajectory = project_trajectory(&project)?;
-    let catalog = ImageCatalog::from_project(&project, &trajectory)?;
+    let mut loaded = Vec::new();
+    for path in &args.projects {
+        let project = Project::load(path)?;
+        let trajectory = project_trajectory(&project)?;
+        loaded.push((project, trajectory));
+    }
+    let catalog = ImageCatalog::from_projects(&loaded)?;
     let options = BackprojectOptions { max_range_m: args.max_range_m, ..Default::default() };
     let result = backproject_in(&catalog, args.point, &options)?;
     let mut snapshots: Option<BackprojectionSnapshots> = None;

@@ -1,0 +1,622 @@
+//! `georay colorize` through the real binary: the --json summary against the output LAZ, input left
+//! untouched and no temporary files, every policy, streaming (small chunks vs one chunk), camera
+//! masks, bad inputs (garbage image, images outside the trajectory, missing / bad project file), and
+//! a real KITTI frame coloured from its own image.
+//!
+//! The simulated corridor (`georay sim`, 40 m, 160x100 px images) is generated once per test run
+//! and decimated to every [`DECIMATE`]-th point so each colorize run takes about a second.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use georay::camera::{BrownConrady, Camera, Intrinsics};
+use georay::fusion::colorize::{IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
+use georay::fusion::colorize_images::ImageCatalogue;
+use georay::fusion::projection::project_world_points;
+use georay::fusion::sensors::project_trajectory;
+use georay::geometry::{Mounting, Pose};
+use georay::io::{read_image, read_kitti_bin, read_point_cloud, write_ply, ExtraValues, LasWriteOptions, LasWriter};
+use georay::io::{PlyEncoding, PointChunk};
+use georay::project::{
+    CameraModelKind, CameraModelSpec, CameraSpec, KittiCalib, LidarSpec, MountingSpec, Project, TrajectorySpec,
+};
+use georay::trajectory::TrajectoryFormat;
+
+use crate::common::shared_data;
+
+const BIN: &str = env!("CARGO_BIN_EXE_georay");
+/// Keep every n-th simulated LiDAR point (623k -> 62k on the 40 m corridor).
+const DECIMATE: usize = 10;
+const SIM_IMAGE_W: u32 = 160;
+const SIM_IMAGE_H: u32 = 100;
+/// 3 cameras x 3 images on the 40 m corridor (2.5 s of drive, one frame per second).
+const SIM_IMAGES: u64 = 9;
+const UNCOLOURED: u32 = u32::MAX;
+/// Measured 37 % of the corridor's points coloured (the rest is out of every camera's view or
+/// hidden); a floor well under it.
+const MIN_COLOURED_FRACTION: f64 = 0.2;
+/// With 5000-point chunks, points that gain a view because an occluder lies beyond the neighbour
+/// chunks (measured 0.12 of the decimated corridor's points; 0 with one chunk).
+const MAX_SMALL_CHUNK_EXTRA_VIEWS: f64 = 0.2;
+
+// ---------------------------------------------------------------- helpers
+
+/// Run the binary with warnings on; never a panic, whatever the outcome.
+fn georay(args: &[&str]) -> Output {
+    let out = Command::new(BIN).args(args).env("RUST_LOG", "warn").output().expect("run georay");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "georay {args:?} panicked:\n{stderr}");
+    out
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// The decimated 40 m corridor, generated once (under the cargo test tmp dir) and copied per test.
+fn base_sim() -> &'static Path {
+    static BASE: OnceLock<PathBuf> = OnceLock::new();
+    BASE.get_or_init(|| {
+        let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("colorize_cli_sim");
+        let _ = std::fs::remove_dir_all(&root);
+        let w = SIM_IMAGE_W.to_string();
+        let h = SIM_IMAGE_H.to_string();
+        let out = georay(&[
+            "sim",
+            "--scene",
+            "corridor",
+            "--length-m",
+            "40",
+            "--image-size-px",
+            w.as_str(),
+            h.as_str(),
+            "--no-kitti",
+            "--out",
+            s(&root),
+        ]);
+        assert!(out.status.success(), "sim failed: {}", stderr(&out));
+        for rel in ["lidar/vlp16.laz", "ground_truth/vlp16_truth.laz"] {
+            let path = root.join(rel);
+            let full = read_point_cloud(&path).unwrap();
+            let keep: Vec<usize> = (0..full.len()).step_by(DECIMATE).collect();
+            write_las(&path, &select(&full, &keep));
+        }
+        root
+    })
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
+}
+
+/// A private copy of the corridor.
+fn sim_copy() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    copy_dir(base_sim(), dir.path());
+    dir
+}
+
+fn select(c: &PointChunk, keep: &[usize]) -> PointChunk {
+    fn pick<T: Copy>(v: &Option<Vec<T>>, keep: &[usize]) -> Option<Vec<T>> {
+        v.as_ref().map(|v| keep.iter().map(|&i| v[i]).collect())
+    }
+    PointChunk {
+        positions_m: keep.iter().map(|&i| c.positions_m[i]).collect(),
+        intensity: pick(&c.intensity, keep),
+        gps_time_s: pick(&c.gps_time_s, keep),
+        rgb_u16: pick(&c.rgb_u16, keep),
+        classification: pick(&c.classification, keep),
+        return_number: pick(&c.return_number, keep),
+        number_of_returns: pick(&c.number_of_returns, keep),
+        extra: Vec::new(),
+    }
+}
+
+fn write_las(path: &Path, chunk: &PointChunk) {
+    let mut w = LasWriter::create(path, LasWriteOptions::default()).unwrap();
+    w.write_chunk(chunk).unwrap();
+    w.finish().unwrap();
+}
+
+/// Files directly in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+/// Coloured output fields.
+struct Coloured {
+    chunk: PointChunk,
+    rgb: Vec<[u16; 3]>,
+    image_id: Vec<u32>,
+    view_count: Vec<u16>,
+}
+
+fn read_coloured(path: &Path) -> Coloured {
+    let chunk = read_point_cloud(path).unwrap();
+    let rgb = chunk.rgb_u16.clone().expect("output has RGB");
+    let image_id = match &chunk.extra_field(IMAGE_ID_FIELD).expect("image_id field").values {
+        ExtraValues::U32(v) => v.clone(),
+        other => panic!("image_id is {other:?}, expected u32"),
+    };
+    let view_count = match &chunk.extra_field(VIEW_COUNT_FIELD).expect("view_count field").values {
+        ExtraValues::U16(v) => v.clone(),
+        other => panic!("view_count is {other:?}, expected u16"),
+    };
+    Coloured { chunk, rgb, image_id, view_count }
+}
+
+/// Run `colorize --json --backend cpu` plus `extra`; the parsed summary and the output.
+fn colorize(project: &Path, out: &Path, extra: &[&str]) -> (serde_json::Value, Coloured) {
+    let mut args = vec!["colorize", s(project), "--out", s(out), "--backend", "cpu", "--json"];
+    args.extend_from_slice(extra);
+    let run = georay(&args);
+    assert!(run.status.success(), "colorize {extra:?} failed: {}", stderr(&run));
+    let summary: serde_json::Value = serde_json::from_slice(&run.stdout).expect("--json prints JSON");
+    (summary, read_coloured(out))
+}
+
+fn n(summary: &serde_json::Value, key: &str) -> u64 {
+    summary[key].as_u64().unwrap_or_else(|| panic!("summary lacks {key}: {summary}"))
+}
+
+/// Summary counts consistent with each other and with the output; per-point field invariants.
+fn check_output(summary: &serde_json::Value, out: &Coloured, input: &PointChunk, images_in_project: u64) {
+    let len = input.len() as u64;
+    assert_eq!(out.chunk.len(), input.len(), "one output point per input point");
+    assert_eq!(n(summary, "points_in"), len);
+    assert_eq!(n(summary, "points_coloured") + n(summary, "points_uncoloured"), len);
+    assert_eq!(n(summary, "images_in_project"), images_in_project);
+    assert!(n(summary, "images_used") >= 1 && n(summary, "images_used") <= images_in_project);
+    for i in (0..input.len()).step_by(97) {
+        assert!((out.chunk.positions_m[i] - input.positions_m[i]).abs().max_element() < 1.5e-3, "point {i} moved");
+    }
+    assert_eq!(out.chunk.gps_time_s, input.gps_time_s, "times kept");
+    let mut coloured = 0u64;
+    let mut ids = BTreeSet::new();
+    for i in 0..out.chunk.len() {
+        let (id, views, rgb) = (out.image_id[i], out.view_count[i], out.rgb[i]);
+        if id == UNCOLOURED {
+            assert_eq!(views, 0, "uncoloured point {i} has views");
+            assert_eq!(rgb, [0, 0, 0], "uncoloured point {i} has a colour");
+        } else {
+            assert!(views >= 1, "coloured point {i} has view_count 0");
+            assert!(u64::from(id) < images_in_project, "point {i}: image_id {id} out of range");
+            coloured += 1;
+            ids.insert(id);
+        }
+    }
+    assert_eq!(coloured, n(summary, "points_coloured"), "summary vs output coloured count");
+    assert!(ids.len() as u64 <= n(summary, "images_used"));
+}
+
+// ---------------------------------------------------------------- 1: summary, files, policies, chunks
+
+#[test]
+fn colorize_cli_summary_matches_output_and_leaves_input_untouched() {
+    let dir = sim_copy();
+    let project = dir.path().join("project.toml");
+    let input_path = dir.path().join("lidar/vlp16.laz");
+    let input_bytes = std::fs::read(&input_path).unwrap();
+    let input = read_point_cloud(&input_path).unwrap();
+    let lidar_listing = listing(&dir.path().join("lidar"));
+    let out_dir = dir.path().join("out");
+    std::fs::create_dir(&out_dir).unwrap();
+    // Default input: the project's LiDAR file.
+    let out = out_dir.join("coloured.laz");
+    let (summary, coloured) = colorize(&project, &out, &[]);
+    check_output(&summary, &coloured, &input, SIM_IMAGES);
+    assert_eq!(n(&summary, "chunks"), 1);
+    assert_eq!(n(&summary, "images_undecodable"), 0);
+    assert_eq!(n(&summary, "images_outside_trajectory"), 0);
+    assert_eq!(summary["backend"], "cpu");
+    let fraction = n(&summary, "points_coloured") as f64 / input.len() as f64;
+    assert!(fraction > MIN_COLOURED_FRACTION, "only {fraction:.3} of the points coloured");
+    assert!(n(&summary, "visibility_tests") >= n(&summary, "points_coloured"));
+    // Explicit --input gives the same output.
+    let out2 = out_dir.join("coloured_explicit.laz");
+    let (_, again) = colorize(&project, &out2, &["--input", s(&input_path)]);
+    assert_eq!((again.rgb, again.image_id), (coloured.rgb, coloured.image_id), "--input vs project LiDAR");
+    // Input untouched, no temporary files beside the output or the input.
+    assert_eq!(std::fs::read(&input_path).unwrap(), input_bytes, "input file changed");
+    assert_eq!(listing(&out_dir), ["coloured.laz", "coloured_explicit.laz"]);
+    assert_eq!(listing(&dir.path().join("lidar")), lidar_listing);
+}
+
+#[test]
+fn colorize_cli_every_policy_gives_valid_output_with_the_same_visibility() {
+    let dir = sim_copy();
+    let project = dir.path().join("project.toml");
+    let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
+    let mut reference: Option<Vec<u16>> = None;
+    for policy in ["nearest-time", "nearest-distance", "best-angle", "weighted"] {
+        let out = dir.path().join(format!("{policy}.laz"));
+        let (summary, c) = colorize(&project, &out, &["--policy", policy]);
+        check_output(&summary, &c, &input, SIM_IMAGES);
+        assert_eq!(summary["policy"], policy.replace('-', "_"));
+        // Which images see a point does not depend on the policy, only which colour it takes.
+        match &reference {
+            None => reference = Some(c.view_count),
+            Some(r) => assert!(*r == c.view_count, "{policy}: view counts differ from nearest-time"),
+        }
+    }
+}
+
+/// Streaming: the depth map of a chunk holds its own points and its neighbours' only, so with small
+/// chunks an occluder scanned more than a chunk away is missing from the map. With the candidate
+/// images made the same (a time window spanning the whole drive), small chunks can therefore only
+/// ADD views: per point view_count(small) >= view_count(one chunk), and where the view counts are
+/// equal the set of seeing images is the same, so colour and image id are identical.
+#[test]
+fn colorize_cli_small_chunks_only_add_views_missing_far_occluders() {
+    let dir = sim_copy();
+    let project = dir.path().join("project.toml");
+    let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
+    let all = ["--time-window-s", "1000"];
+    let (one_summary, one) = colorize(&project, &dir.path().join("one.laz"), &all);
+    let (small_summary, small) =
+        colorize(&project, &dir.path().join("small.laz"), &["--time-window-s", "1000", "--chunk-points", "5000"]);
+    check_output(&small_summary, &small, &input, SIM_IMAGES);
+    assert_eq!(n(&one_summary, "chunks"), 1);
+    assert_eq!(n(&small_summary, "chunks"), input.len().div_ceil(5000) as u64);
+    let (mut same, mut more) = (0usize, 0usize);
+    for i in 0..input.len() {
+        assert!(small.view_count[i] >= one.view_count[i], "point {i}: small chunks lost a view");
+        if small.view_count[i] == one.view_count[i] {
+            assert_eq!(small.image_id[i], one.image_id[i], "point {i}: same views, other image");
+            assert_eq!(small.rgb[i], one.rgb[i], "point {i}: same views, other colour");
+            same += 1;
+        } else {
+            more += 1;
+        }
+    }
+    let more_fraction = more as f64 / input.len() as f64;
+    eprintln!("chunk 5000 vs one chunk: {same} points identical, {more} ({more_fraction:.4}) with extra views");
+    // Measured 0.12 with 5000-point chunks of the decimated corridor (~0.2 s of scan each).
+    assert!(more_fraction < MAX_SMALL_CHUNK_EXTRA_VIEWS, "{more_fraction:.3} of the points gained views");
+    // Default window: the 5000-point chunks still colour (close to) as many points.
+    let (d_summary, d_small) = colorize(&project, &dir.path().join("d_small.laz"), &["--chunk-points", "5000"]);
+    check_output(&d_summary, &d_small, &input, SIM_IMAGES);
+    assert_eq!(n(&d_summary, "chunks_without_images"), 0);
+}
+
+// ---------------------------------------------------------------- 2: masks
+
+fn write_mask(path: &Path, w: u32, h: u32, usable_rows: u32) {
+    let img = image::GrayImage::from_fn(w, h, |_, y| image::Luma([if y < usable_rows { 255 } else { 0 }]));
+    img.save(path).unwrap();
+}
+
+#[test]
+fn colorize_cli_mask_blanks_bottom_half() {
+    let dir = sim_copy();
+    let project_path = dir.path().join("project.toml");
+    let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
+    let (_, unmasked) = colorize(&project_path, &dir.path().join("unmasked.laz"), &[]);
+
+    let mut project = Project::load(&project_path).unwrap();
+    std::fs::create_dir(dir.path().join("masks")).unwrap();
+    let half = SIM_IMAGE_H / 2;
+    for cam in &mut project.cameras {
+        let mask = dir.path().join("masks").join(format!("{}.png", cam.name));
+        write_mask(&mask, SIM_IMAGE_W, SIM_IMAGE_H, half);
+        cam.mask = Some(mask);
+    }
+    project.save(&project_path).unwrap();
+    let (summary, masked) = colorize(&project_path, &dir.path().join("masked.laz"), &[]);
+    check_output(&summary, &masked, &input, SIM_IMAGES);
+
+    // Every coloured point projects, in its colour image, into the upper (usable) half.
+    let project = Project::load(&project_path).unwrap();
+    let catalogue = ImageCatalogue::from_project(&project, &project_trajectory(&project).unwrap()).unwrap();
+    let mut coloured = 0usize;
+    for (i, &id) in masked.image_id.iter().enumerate() {
+        if id == UNCOLOURED {
+            continue;
+        }
+        coloured += 1;
+        let im = &catalogue.images[id as usize];
+        let p = project_world_points(
+            None,
+            &catalogue.cameras[im.camera_index],
+            &im.camera_from_world,
+            &input.positions_m[i..=i],
+        )
+        .unwrap()[0];
+        assert_eq!(p.code, 0, "point {i} coloured by image {id} that does not see it");
+        let row = (p.v_px + 0.5).floor();
+        assert!(row < half as f32, "point {i} coloured from masked row {row} of image {id}");
+    }
+    // The mask can only remove views.
+    for i in 0..input.len() {
+        assert!(masked.view_count[i] <= unmasked.view_count[i], "point {i}: mask added a view");
+    }
+    let unmasked_coloured = unmasked.image_id.iter().filter(|&&id| id != UNCOLOURED).count();
+    eprintln!("mask bottom half: {coloured} coloured vs {unmasked_coloured} unmasked");
+    assert!(coloured > 0 && coloured < unmasked_coloured * 9 / 10, "{coloured} vs {unmasked_coloured}");
+
+    // A mask of the wrong size is an error naming it.
+    let mut project = project;
+    let bad = dir.path().join("masks/wrong_size.png");
+    write_mask(&bad, SIM_IMAGE_W / 2, SIM_IMAGE_H / 2, 10);
+    project.cameras[1].mask = Some(bad.clone());
+    project.save(&project_path).unwrap();
+    let run = georay(&["colorize", s(&project_path), "--out", s(&dir.path().join("bad.laz")), "--backend", "cpu"]);
+    assert!(!run.status.success(), "wrong-size mask accepted");
+    assert!(stderr(&run).contains("wrong_size.png"), "error does not name the mask: {}", stderr(&run));
+    assert!(!dir.path().join("bad.laz").exists(), "failed run left an output");
+}
+
+// ---------------------------------------------------------------- 3: bad input
+
+#[test]
+fn colorize_cli_garbage_image_is_warned_counted_and_skipped() {
+    let dir = sim_copy();
+    let project = dir.path().join("project.toml");
+    let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
+    // Camera 0 (front_left), second image: id 1.
+    std::fs::write(dir.path().join("cameras/front_left/000001.png"), b"this is not a PNG at all").unwrap();
+    let out = dir.path().join("out.laz");
+    let run = georay(&["colorize", s(&project), "--out", s(&out), "--backend", "cpu", "--json"]);
+    assert!(run.status.success(), "garbage image failed the run: {}", stderr(&run));
+    let err = stderr(&run);
+    assert!(err.contains("WARN") && err.contains("000001.png"), "no warning naming the image: {err}");
+    let summary: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(n(&summary, "images_undecodable"), 1);
+    let c = read_coloured(&out);
+    check_output(&summary, &c, &input, SIM_IMAGES);
+    assert!(c.image_id.iter().all(|&id| id != 1), "a point took its colour from the garbage image");
+}
+
+#[test]
+fn colorize_cli_images_outside_trajectory_are_counted_or_an_error() {
+    let dir = sim_copy();
+    let project = dir.path().join("project.toml");
+    let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
+    // The rear camera (third: ids would be 6..8) 1000 s after the drive.
+    let times = "# image,time_s\n000000.png,303400.25\n000001.png,303401.25\n000002.png,303402.25\n";
+    std::fs::write(dir.path().join("cameras/rear/timestamps.txt"), times).unwrap();
+    let out = dir.path().join("out.laz");
+    let (summary, c) = colorize(&project, &out, &[]);
+    assert_eq!(n(&summary, "images_outside_trajectory"), 3);
+    check_output(&summary, &c, &input, SIM_IMAGES);
+    assert!(c.image_id.iter().all(|&id| id == UNCOLOURED || id < 6), "ids of the dropped images used");
+    // Every camera outside: a clear error, no output.
+    for cam in ["front_left", "front_right"] {
+        std::fs::write(dir.path().join(format!("cameras/{cam}/timestamps.txt")), times).unwrap();
+    }
+    let none = dir.path().join("none.laz");
+    let run = georay(&["colorize", s(&project), "--out", s(&none), "--backend", "cpu"]);
+    assert!(!run.status.success(), "no usable image accepted");
+    assert!(stderr(&run).contains("trajectory"), "unclear error: {}", stderr(&run));
+    assert!(!none.exists());
+}
+
+#[test]
+fn colorize_cli_missing_or_bad_project_file_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.laz");
+    let missing = dir.path().join("no_such_project.toml");
+    let run = georay(&["colorize", s(&missing), "--out", s(&out)]);
+    assert!(!run.status.success());
+    assert!(stderr(&run).contains("no_such_project.toml"), "{}", stderr(&run));
+    let bad = dir.path().join("bad_syntax.toml");
+    std::fs::write(&bad, "[trajectory\npath = = 3\n").unwrap();
+    let run = georay(&["colorize", s(&bad), "--out", s(&out)]);
+    assert!(!run.status.success());
+    assert!(stderr(&run).contains("bad_syntax.toml"), "{}", stderr(&run));
+    // A valid project but a missing --input.
+    let sim = sim_copy();
+    let no_input = sim.path().join("nothing_here.laz");
+    let run = georay(&[
+        "colorize",
+        s(&sim.path().join("project.toml")),
+        "--out",
+        s(&out),
+        "--input",
+        s(&no_input),
+        "--backend",
+        "cpu",
+    ]);
+    assert!(!run.status.success());
+    assert!(stderr(&run).contains("nothing_here.laz"), "{}", stderr(&run));
+    assert!(!out.exists());
+}
+
+// ---------------------------------------------------------------- 4: real data, KITTI 000000
+
+/// Of the points inside camera 2's view, at least this fraction gets a colour. The HDL-64E scan is
+/// dense in the image and the splat (3 px) closes the gaps between rings, so only truly hidden
+/// points should fail the depth test; measured 0.89 on 000000.
+const KITTI_MIN_COLOURED_IN_VIEW: f64 = 0.7;
+/// Coloured point vs the nearest image pixel at its projection, mean absolute 8-bit difference over
+/// the points on the labelled pedestrian (bilinear vs nearest on a textured object).
+const KITTI_MAX_MEAN_PIXEL_DIFF: f64 = 12.0;
+
+#[test]
+fn colorize_cli_kitti_000000_takes_the_image_colours() {
+    let Some(data) = shared_data("kitti_object_3frames") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let calib = KittiCalib::read(&data.join("calib/000000.txt")).unwrap();
+    let image = read_image(&data.join("image_2/000000.png")).unwrap();
+    let (w, h) = (image.width(), image.height());
+    let k = calib.intrinsics(2);
+    let a = calib.camera_i_from_velodyne(2);
+    let camera_from_velodyne = Pose::from_mat3_translation(a.matrix3, a.translation);
+    let body_from_camera = camera_from_velodyne.inverse();
+    // World = body = Velodyne frame: a still vehicle over two identity poses, the scan and the image
+    // in the middle.
+    std::fs::write(dir.path().join("trajectory.tum"), "0.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n").unwrap();
+    let images = dir.path().join("image_2");
+    std::fs::create_dir(&images).unwrap();
+    std::fs::copy(data.join("image_2/000000.png"), images.join("000000.png")).unwrap();
+    std::fs::write(dir.path().join("times.txt"), "000000.png,0.5\n").unwrap();
+    let (mut scan, _) = read_kitti_bin(&data.join("velodyne/000000.bin")).unwrap();
+    scan.extra.clear();
+    scan.gps_time_s = Some(vec![0.5; scan.len()]);
+    let las = dir.path().join("000000.las");
+    write_las(&las, &scan);
+    let scan = read_point_cloud(&las).unwrap(); // as colorize sees it (mm-quantised)
+    let project = Project {
+        datasets: Vec::new(),
+        trajectory: TrajectorySpec {
+            path: dir.path().join("trajectory.tum"),
+            format: TrajectoryFormat::Tum,
+            ..TrajectorySpec::default()
+        },
+        lidars: vec![LidarSpec {
+            name: "hdl64".into(),
+            paths: vec![las.clone()],
+            format: "las".into(),
+            ..Default::default()
+        }],
+        cameras: vec![CameraSpec {
+            name: "image_2".into(),
+            model: CameraModelSpec {
+                model: CameraModelKind::Pinhole,
+                fx: k.fx_px,
+                fy: k.fy_px,
+                cx: k.cx_px,
+                cy: k.cy_px,
+                // Rectified images: zero distortion. (`distortion = []`, as in the project-file docs,
+                // loads but colorize rejects it: "needs 4, 5 or 8 coefficients".)
+                distortion: vec![0.0; 5],
+                width: w,
+                height: h,
+            },
+            images: images.clone(),
+            timestamps: dir.path().join("times.txt"),
+            mounting: MountingSpec::from_mounting(&Mounting {
+                lever_arm_m: body_from_camera.translation,
+                base_rotation: body_from_camera.rotation,
+                boresight_rad: glam::DVec3::ZERO,
+            }),
+            clock_offset_s: 0.0,
+            mask: None,
+        }],
+    };
+    let project_path = dir.path().join("kitti.toml");
+    project.save(&project_path).unwrap();
+    let out = dir.path().join("coloured.laz");
+    let (summary, c) = colorize(&project_path, &out, &[]);
+    check_output(&summary, &c, &scan, 1);
+
+    // Independent projection through the KITTI calib.
+    let camera = Camera::pinhole(
+        w,
+        h,
+        Intrinsics { fx: k.fx_px, fy: k.fy_px, cx: k.cx_px, cy: k.cy_px },
+        BrownConrady::default(),
+    );
+    let projected = project_world_points(None, &camera, &camera_from_velodyne, &scan.positions_m).unwrap();
+    let in_view: Vec<usize> = (0..scan.len()).filter(|&i| projected[i].code == 0).collect();
+    let coloured_in_view = in_view.iter().filter(|&&i| c.image_id[i] == 0).count();
+    let coloured_out_of_view =
+        (0..scan.len()).filter(|&i| projected[i].code != 0 && c.image_id[i] != UNCOLOURED).count();
+    let fraction = coloured_in_view as f64 / in_view.len().max(1) as f64;
+    assert_eq!(coloured_out_of_view, 0, "points outside the image coloured");
+    assert!(fraction >= KITTI_MIN_COLOURED_IN_VIEW, "{coloured_in_view} of {} in view coloured", in_view.len());
+    assert!(
+        in_view.iter().filter(|&&i| c.image_id[i] == 0).all(|&i| c.rgb[i] != [0, 0, 0]),
+        "coloured points with black colour"
+    );
+
+    // Points on the labelled pedestrian: projected inside its 2D box and within its depth.
+    let label = std::fs::read_to_string(data.join("label_2/000000.txt")).unwrap();
+    let mut on_object = 0usize;
+    let mut diff_sum = 0.0;
+    for line in label.lines() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if f.len() < 15 || f[0] == "DontCare" {
+            continue;
+        }
+        let v: Vec<f64> = f[1..].iter().map(|x| x.parse().unwrap()).collect();
+        let (left, top, right, bottom) = (v[3], v[4], v[5], v[6]);
+        let (length_m, z_m) = (v[9], v[12]);
+        let half_depth = v[8].max(length_m) / 2.0 + 0.5;
+        for &i in &in_view {
+            let p = projected[i];
+            let (u, vv, d) = (f64::from(p.u_px), f64::from(p.v_px), f64::from(p.depth_m));
+            if u < left || u > right || vv < top || vv > bottom || (d - z_m).abs() > half_depth || c.image_id[i] != 0 {
+                continue;
+            }
+            on_object += 1;
+            let px = image.get_pixel((u + 0.5).floor() as u32, (vv + 0.5).floor() as u32).0;
+            let diff = (0..3).map(|k| (f64::from(c.rgb[i][k]) / 257.0 - f64::from(px[k])).abs()).sum::<f64>() / 3.0;
+            diff_sum += diff;
+        }
+    }
+    let mean_diff = diff_sum / on_object.max(1) as f64;
+    eprintln!(
+        "KITTI 000000: {} points, {} in view, {coloured_in_view} coloured ({fraction:.3}); {on_object} coloured on \
+         the labelled object, mean |colour - pixel| {mean_diff:.2}",
+        scan.len(),
+        in_view.len()
+    );
+    assert!(on_object >= 50, "only {on_object} coloured points on the labelled object");
+    assert!(mean_diff <= KITTI_MAX_MEAN_PIXEL_DIFF, "object colours differ from the image by {mean_diff:.1}");
+
+    // Evidence: the coloured cloud as PLY, and a top view (x forward up the image, 0.1 m/px).
+    let mut ply = c.chunk.clone();
+    ply.extra.clear();
+    write_ply(&dir.path().join("coloured.ply"), &ply, PlyEncoding::BinaryLittleEndian).unwrap();
+    let (size, res_m) = (500u32, 0.1);
+    let mut top = image::RgbImage::from_pixel(size, size, image::Rgb([0, 0, 0]));
+    let mut order: Vec<usize> = (0..scan.len()).collect();
+    order.sort_by(|&a, &b| scan.positions_m[a].z.total_cmp(&scan.positions_m[b].z));
+    for i in order {
+        let p = scan.positions_m[i];
+        let (col, row) = ((size as f64 / 2.0 - p.y / res_m).floor(), (size as f64 - 1.0 - p.x / res_m).floor());
+        if col < 0.0 || row < 0.0 || col >= size as f64 || row >= size as f64 {
+            continue;
+        }
+        let rgb = if c.image_id[i] == UNCOLOURED { [70, 70, 90] } else { c.rgb[i].map(|x| (x / 257) as u8) };
+        top.put_pixel(col as u32, row as u32, image::Rgb(rgb));
+    }
+    let evidence = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("colorize_cli_kitti_000000_top.png");
+    top.save(&evidence).unwrap();
+    top.save(dir.path().join("top.png")).unwrap();
+    eprintln!("top view: {}", evidence.display());
+}
+
+// ---------------------------------------------------------------- mask reading (fixed bugs)
+
+#[test]
+fn colorize_mask_is_nonzero_at_file_bit_depth_and_false_outside() {
+    use georay::fusion::colorize_images::read_mask;
+    let dir = tempfile::tempdir().unwrap();
+    let camera = Camera::pinhole(4, 2, Intrinsics { fx: 4.0, fy: 4.0, cx: 2.0, cy: 1.0 }, BrownConrady::default());
+    // 16-bit mask: value 1 is non-zero (usable) although it rounds to 0 in 8 bits; last column 0.
+    let img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(4, 2, |x, _| image::Luma([u16::from(x < 3)]));
+    let path = dir.path().join("mask16.png");
+    img.save(&path).unwrap();
+    let mask = read_mask(&path, &camera).unwrap();
+    assert!(mask.allows(0.0, 0.0) && mask.allows(2.0, 1.0), "16-bit value 1 read as masked");
+    assert!(!mask.allows(3.0, 0.0), "zero pixel usable");
+    // Past the right edge of row 0 must not read row 1's first (usable) pixel; nor negative clamp.
+    assert!(!mask.allows(3.6, 0.0), "column 4 wrapped onto the next row");
+    assert!(!mask.allows(-3.0, 0.0), "negative column clamped onto column 0");
+    assert!(!mask.allows(0.0, 1.6), "row below the mask usable");
+    // Not an image: an error naming the file.
+    let junk = dir.path().join("junk_mask.png");
+    std::fs::write(&junk, b"junk").unwrap();
+    let e = read_mask(&junk, &camera).unwrap_err().to_string();
+    assert!(e.contains("junk_mask.png"), "{e}");
+}
