@@ -26,17 +26,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Colour LiDAR points from the project's images, with occlusion (depth-map) testing.
-    Colorize(cmd_colorize::Args),
     /// Simulate a small corridor, then run every capability on it (start here).
     Demo(cmd_demo::Args),
     /// Write a synthetic mobile-mapping dataset (corridor or plots) with exact ground truth.
     Sim(cmd_sim::Args),
-    /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
-    /// trajectories, KITTI calib, images, EXR, project TOML.
-    Inspect(cmd_inspect::Args),
-    /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
-    GpuInfo(cmd_gpu_info::Args),
+    /// Colour LiDAR points from the project's images, with occlusion (depth-map) testing.
+    Colorize(cmd_colorize::Args),
     /// Register two point clouds (multi-scale ICP) and print target_from_source.
     Register(cmd_register::Args),
     /// Every image that sees a 3D point, nearest first, with pixels (and a marked snapshot).
@@ -45,6 +40,11 @@ enum Command {
     Intersect(cmd_intersect::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
+    /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
+    /// trajectories, KITTI calib, images, EXR, project TOML.
+    Inspect(cmd_inspect::Args),
+    /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
+    GpuInfo(cmd_gpu_info::Args),
 }
 
 /// Print a line on stdout; a closed pipe (`georay inspect f | head`) ends output quietly instead
