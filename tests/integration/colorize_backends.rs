@@ -2,25 +2,12 @@
 //! that projects into the image (same projections, bit for bit), and the separable depth splat
 //! must give the `splat_depth` twin's exact bits.
 
+use crate::common::Rng;
 use georay::camera::{BrownConrady, Camera, Intrinsics};
 use georay::fusion::depth_map::{splat_projected, splat_projected_cpu, BinnedPoints, ImageView};
 use georay::fusion::projection::project_world_points;
 use georay::geometry::Pose;
 use glam::{DQuat, DVec3};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 fn camera() -> Camera {
     let d = BrownConrady::from_opencv(&[-0.12, 0.03, 0.0004, -0.0002, 0.0]).unwrap();

@@ -1,6 +1,7 @@
 //! splat_depth / depth maps: WGSL kernel vs CPU twin vs serial and f64 references, sizes 1, a
 //! non-multiple of the workgroup and more than one dispatch chunk; occlusion semantics.
 
+use crate::common::Rng;
 use georay::camera::{BrownConrady, Camera, Intrinsics};
 use georay::fusion::depth_map::{build_depth_map, splat_projected, DepthMap, DepthTolerance};
 use georay::geometry::Pose;
@@ -15,20 +16,6 @@ use glam::{DQuat, DVec3};
 const PIXEL_DISAGREEMENT_MAX_FRACTION: f64 = 2e-3;
 /// Relative depth agreement of a pixel (f32 depth vs f64 depth), as a fraction of the depth.
 const DEPTH_TOL_REL: f64 = 1e-5;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 fn camera() -> Camera {
     let d = BrownConrady::from_opencv(&[-0.12, 0.03, 0.0004, -0.0002, 0.0]).unwrap();

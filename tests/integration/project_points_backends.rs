@@ -1,6 +1,7 @@
 //! project_points: WGSL kernel vs CPU twin vs f64 reference, at UTM-sized coordinates, for sizes 1,
 //! a non-multiple of the workgroup, and 5 M points (more than one dispatch chunk).
 
+use crate::common::Rng;
 use georay::camera::{BrownConrady, Camera, Intrinsics, KannalaBrandt, RejectReason};
 use georay::fusion::projection::project_world_points;
 use georay::geometry::{Mounting, Pose};
@@ -16,21 +17,6 @@ const GPU_VS_CPU_TOL_PX: f64 = 5e-3;
 const F32_VS_F64_TOL_PX: f64 = 1e-2;
 /// Depth agreement, metres.
 const DEPTH_TOL_M: f64 = 1e-4;
-
-/// Deterministic splitmix64 stream in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 /// A camera 2 m above a UTM-sized position, looking roughly east-north-east and slightly down.
 fn camera_from_world_utm() -> Pose {
