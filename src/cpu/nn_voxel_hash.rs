@@ -65,13 +65,7 @@ pub fn build_tables(target_m: &[DVec3], origin_m: DVec3, radius_m: f64) -> Resul
     keyed.sort_unstable();
     let points_local = keyed.iter().map(|&(_, i)| local[i as usize]).collect();
     let indices = keyed.iter().map(|&(_, i)| i).collect();
-    let mut cells: Vec<([i32; 3], u32, u32)> = Vec::new();
-    for (pos, &(key, _)) in keyed.iter().enumerate() {
-        match cells.last_mut() {
-            Some(last) if last.0 == key => last.2 += 1,
-            _ => cells.push((key, pos as u32, 1)),
-        }
-    }
+    let cells = crate::registration::voxel_hash::cell_runs(&keyed);
     let capacity = (2 * cells.len()).max(16).next_power_of_two();
     let mask = (capacity - 1) as u32;
     let mut slots = vec![NnSlot { kx: 0, ky: 0, kz: 0, start: 0, count: 0 }; capacity];

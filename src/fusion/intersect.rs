@@ -275,37 +275,9 @@ fn pixels_per_radian(camera: &Camera) -> f64 {
     }
 }
 
-/// Eigenvalues of a symmetric 3x3 matrix, ascending, by cyclic Jacobi rotations (converges to
-/// machine precision in a handful of sweeps for 3x3).
+/// Eigenvalues of a symmetric 3x3 matrix, ascending (the registration Jacobi solver; rows as arrays).
 fn symmetric_eigenvalues(m: &DMat3) -> [f64; 3] {
-    let mut a = m.transpose().to_cols_array_2d(); // rows
-    for _sweep in 0..32 {
-        let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
-        if off <= f64::EPSILON * f64::EPSILON * (a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2)) {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q] == 0.0 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let c = 1.0 / (t * t + 1.0).sqrt();
-            let s = t * c;
-            // a <- J^T a J with the rotation J in the (p, q) plane.
-            for row in a.iter_mut() {
-                let (akp, akq) = (row[p], row[q]);
-                row[p] = c * akp - s * akq;
-                row[q] = s * akp + c * akq;
-            }
-            let (row_p, row_q) = (a[p], a[q]);
-            a[p] = std::array::from_fn(|k| c * row_p[k] - s * row_q[k]);
-            a[q] = std::array::from_fn(|k| s * row_p[k] + c * row_q[k]);
-        }
-    }
-    let mut ev = [a[0][0], a[1][1], a[2][2]];
-    ev.sort_by(f64::total_cmp);
-    ev
+    crate::registration::linalg::symmetric_eigen(&m.transpose().to_cols_array_2d()).0
 }
 
 #[cfg(test)]

@@ -83,6 +83,19 @@ const SCAN_ORDER: [(i32, i32, i32); 27] = {
     order
 };
 
+/// Runs of equal cell keys in `(key, index)` pairs sorted by key: `(key, first position, count)`.
+/// Shared by this grid and the GPU kernel's table builder, so both lay cells out identically.
+pub fn cell_runs(keyed: &[([i32; 3], u32)]) -> Vec<([i32; 3], u32, u32)> {
+    let mut cells: Vec<([i32; 3], u32, u32)> = Vec::new();
+    for (pos, &(key, _)) in keyed.iter().enumerate() {
+        match cells.last_mut() {
+            Some(last) if last.0 == key => last.2 += 1,
+            _ => cells.push((key, pos as u32, 1)),
+        }
+    }
+    cells
+}
+
 fn cell_of(point: DVec3, radius_m: f64) -> [i32; 3] {
     let c = (point / radius_m).floor();
     [c.x as i32, c.y as i32, c.z as i32]
@@ -110,13 +123,7 @@ impl VoxelHashGrid {
         keyed.par_sort_unstable();
         let sorted_points_m = keyed.iter().map(|&(_, i)| target_m[i as usize]).collect();
         let sorted_index = keyed.iter().map(|&(_, i)| i).collect();
-        let mut cells: Vec<([i32; 3], u32, u32)> = Vec::new();
-        for (pos, &(key, _)) in keyed.iter().enumerate() {
-            match cells.last_mut() {
-                Some(last) if last.0 == key => last.2 += 1,
-                _ => cells.push((key, pos as u32, 1)),
-            }
-        }
+        let cells = cell_runs(&keyed);
         let capacity = (2 * cells.len()).max(16).next_power_of_two();
         let mask = (capacity - 1) as u32;
         let mut grid = Self {

@@ -45,3 +45,14 @@ impl Rng {
         lo + (hi - lo) * self.next()
     }
 }
+
+/// `--obs=CAMERA/IMAGE:U,V` arguments for `georay intersect` from `georay backproject --json` hits.
+#[allow(dead_code)]
+pub fn obs_args_from_hits(hits: &[serde_json::Value]) -> Vec<String> {
+    hits.iter()
+        .map(|h| {
+            let (camera, image) = (h["camera"].as_str().unwrap(), h["image"].as_str().unwrap());
+            format!("--obs={camera}/{image}:{},{}", h["pixel"][0], h["pixel"][1])
+        })
+        .collect()
+}

@@ -302,18 +302,7 @@ fn qc_backproject_and_intersect_cli() {
     assert!(hits.len() >= 2, "{json}");
     let img = image::open(&snapshot).unwrap().to_rgb8();
     assert!(img.pixels().any(|p| p.0 == [255, 0, 255]), "snapshot has the magenta marker");
-    let obs: Vec<String> = hits
-        .iter()
-        .map(|h| {
-            format!(
-                "--obs={}/{}:{},{}",
-                h["camera"].as_str().unwrap(),
-                h["image"].as_str().unwrap(),
-                h["pixel"][0],
-                h["pixel"][1]
-            )
-        })
-        .collect();
+    let obs = crate::common::obs_args_from_hits(hits);
     let out = Command::new(env!("CARGO_BIN_EXE_georay"))
         .arg("intersect")
         .arg(&data.project_path)

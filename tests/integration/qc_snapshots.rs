@@ -93,20 +93,7 @@ fn snapshot_backproject_closest_marked_magenta_within_2px_and_strip_of_following
 fn snapshot_intersect_measurements_red_and_3d_view_has_points_and_label_ink() {
     let project = clean().to_str().unwrap().to_string();
     let bp = georay(&["backproject", &project, POINT, "--json"]);
-    let obs: Vec<String> = bp["hits"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|h| {
-            format!(
-                "--obs={}/{}:{},{}",
-                h["camera"].as_str().unwrap(),
-                h["image"].as_str().unwrap(),
-                h["pixel"][0],
-                h["pixel"][1]
-            )
-        })
-        .collect();
+    let obs = crate::common::obs_args_from_hits(bp["hits"].as_array().unwrap());
     let dir = out_dir("ix_snap");
     let mut args = vec!["intersect", &project, "--json", "--snapshot", dir.to_str().unwrap()];
     args.extend(obs.iter().map(String::as_str));
