@@ -51,8 +51,8 @@ impl Default for IcpConfig {
         Self {
             method: IcpMethod::PointToPlane,
             max_iterations: 50,
-            convergence_translation_m: 1e-7,
-            convergence_rotation_rad: 1e-8,
+            convergence_translation_m: 1e-5,
+            convergence_rotation_rad: 1e-6,
             huber_delta_m: None,
             min_correspondences: 10,
             min_valid_normal_fraction: 0.5,

@@ -33,8 +33,13 @@ pub struct MultiScaleConfig {
     pub coarse_convergence_rotation_rad: f64,
     /// Target normal estimation (point-to-plane only).
     pub normals: NormalConfig,
-    /// Statistical outlier removal on both clouds after the finest downsampling; None = off.
+    /// Statistical outlier removal after the finest downsampling (target; source too with
+    /// `outliers_on_source`); None = off.
     pub outliers: Option<OutlierConfig>,
+    /// Also clean the source cloud (off by default: an isolated source point finds no target
+    /// within the correspondence distance and drops out of ICP anyway, so the pass only costs time;
+    /// the target is cleaned because its outliers would get correspondences and bad normals).
+    pub outliers_on_source: bool,
 }
 
 impl Default for MultiScaleConfig {
@@ -44,10 +49,11 @@ impl Default for MultiScaleConfig {
             scales: vec![2.5, 1.5, 1.0],
             correspondence_per_voxel: 3.0,
             icp: IcpConfig::default(),
-            coarse_convergence_translation_m: 1e-5,
-            coarse_convergence_rotation_rad: 1e-6,
+            coarse_convergence_translation_m: 1e-3,
+            coarse_convergence_rotation_rad: 1e-3,
             normals: NormalConfig::default(),
             outliers: Some(OutlierConfig::default()),
+            outliers_on_source: false,
         }
     }
 }
@@ -78,7 +84,7 @@ pub struct RegistrationTimings {
     pub icp_s: f64,
     /// Finest downsampling of both raw clouds.
     pub finest_downsample_s: f64,
-    /// Statistical outlier removal of both finest clouds (with the finest target normals, when shared).
+    /// Statistical outlier removal of the finest clouds (with the finest target normals, when shared).
     pub outliers_s: f64,
     /// Per stage, coarse to fine.
     pub stages: Vec<StageTimings>,
@@ -162,7 +168,13 @@ pub fn register_timed(
     let (fine_source, fine_target) = match &config.outliers {
         Some(o) => {
             let (s, t) = rayon::join(
-                || remove_statistical_outliers(&fine_source, o),
+                || {
+                    if config.outliers_on_source {
+                        remove_statistical_outliers(&fine_source, o)
+                    } else {
+                        Ok(fine_source.clone())
+                    }
+                },
                 || -> Result<Vec<DVec3>> {
                     if !plane {
                         return remove_statistical_outliers(&fine_target, o);

@@ -4,11 +4,16 @@
 use std::num::NonZero;
 
 use glam::DVec3;
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use kiddo::{Eytzinger, KdTree, SquaredEuclidean, VecOfArenas};
 use rayon::prelude::*;
 
-use super::linalg::symmetric_eigen;
+use super::eigen3::smallest_eigenvector;
 use crate::{Error, Result};
+
+/// kiddo's immutable tree with 16-point leaves (its default is 32): 7 % less CPU for the k = 10
+/// queries of normal estimation on a voxel-downsampled KITTI scan.
+type NeighbourTree = KdTree<f64, u32, Eytzinger, VecOfArenas<f64, u32, 3, LEAF_POINTS>, 3, LEAF_POINTS>;
+const LEAF_POINTS: usize = 16;
 
 /// Options of [`estimate_normals`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,7 +40,7 @@ pub(crate) fn k_nearest_all(points_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>
         return Err(Error::InvalidInput(format!("point {i} is not finite: {:?}", points_m[i])));
     }
     let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
-    let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&entries)
+    let tree: NeighbourTree = NeighbourTree::new_from_slice(&entries)
         .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
     Ok(entries
         .par_iter()
@@ -48,7 +53,7 @@ pub(crate) fn k_nearest_of(points_m: &[DVec3], queries_m: &[DVec3], k: usize) ->
     let k = NonZero::new(k.min(points_m.len()))
         .ok_or_else(|| Error::InvalidInput("k-nearest neighbours of an empty cloud or with k = 0".into()))?;
     let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
-    let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&entries)
+    let tree: NeighbourTree = NeighbourTree::new_from_slice(&entries)
         .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
     Ok(queries_m
         .par_iter()
@@ -104,11 +109,11 @@ fn normal_from_neighbours(
             }
         }
     }
-    let (values, vectors) = symmetric_eigen(&c);
+    let (values, smallest) = smallest_eigenvector(&c);
     if !(values[2] > 0.0 && values[1] >= config.min_planarity_ratio * values[2]) {
         return None;
     }
-    let normal = DVec3::from_array(vectors[0]).normalize_or_zero();
+    let normal = smallest.normalize_or_zero();
     if normal == DVec3::ZERO || !normal.is_finite() {
         return None;
     }

@@ -1,6 +1,8 @@
 //! Voxel-grid downsampling: one centroid per occupied voxel, in a deterministic (sorted key) order.
 
+use foldhash::fast::FixedState;
 use glam::DVec3;
+use hashbrown::HashMap;
 use rayon::prelude::*;
 
 use crate::{Error, Result};
@@ -22,45 +24,46 @@ pub fn voxel_downsample(points_m: &[DVec3], voxel_m: f64) -> Result<Vec<DVec3>> 
     if let Some(i) = points_m.iter().position(|p| !p.is_finite()) {
         return Err(Error::InvalidInput(format!("point {i} is not finite: {:?}", points_m[i])));
     }
-    let keys: Vec<[i64; 3]> = points_m.par_iter().map(|&p| voxel_key(p, voxel_m)).collect();
-    let order = sorted_by_key(&keys);
-    let mut out = Vec::new();
-    let mut start = 0;
-    while start < order.len() {
-        let key = keys[order[start] as usize];
-        let mut end = start;
-        let mut sum = DVec3::ZERO;
-        while end < order.len() && keys[order[end] as usize] == key {
-            sum += points_m[order[end] as usize];
-            end += 1;
-        }
-        out.push(sum / (end - start) as f64);
-        start = end;
+    // Keys relative to the first point's voxel, packed into a u64 (21 bits per axis, biased positive,
+    // so the packed order is the (ix, iy, iz) order) when every offset fits: a cheaper hash key.
+    let Some(&first) = points_m.first() else { return Ok(Vec::new()) };
+    let origin = voxel_key(first, voxel_m);
+    let offsets = |p: DVec3| {
+        let k = voxel_key(p, voxel_m);
+        [k[0].wrapping_sub(origin[0]), k[1].wrapping_sub(origin[1]), k[2].wrapping_sub(origin[2])]
+    };
+    let fits = points_m.iter().all(|&p| offsets(p).iter().all(|o| o.unsigned_abs() < PACK_BIAS as u64));
+    if fits {
+        let pack = |p: DVec3| {
+            let o = offsets(p).map(|o| (o + PACK_BIAS) as u64);
+            o[0] << (2 * PACK_BITS) | o[1] << PACK_BITS | o[2]
+        };
+        Ok(centroids_by_key(points_m, pack))
+    } else {
+        Ok(centroids_by_key(points_m, |p| voxel_key(p, voxel_m)))
     }
-    Ok(out)
 }
 
-/// Point indices sorted by `(key, index)`: equal keys keep input order, so sums over a voxel are
-/// order-fixed, and the pairs are unique, so the parallel unstable sort has one possible result.
-fn sorted_by_key(keys: &[[i64; 3]]) -> Vec<u32> {
-    const BITS: u32 = 21;
-    let lo = keys.iter().fold([i64::MAX; 3], |m, k| [m[0].min(k[0]), m[1].min(k[1]), m[2].min(k[2])]);
-    let hi = keys.iter().fold([i64::MIN; 3], |m, k| [m[0].max(k[0]), m[1].max(k[1]), m[2].max(k[2])]);
-    let fits = (0..3).all(|a| hi[a].checked_sub(lo[a]).is_some_and(|span| span < 1 << BITS));
-    if fits {
-        // Offsets packed x | y | z into 63 bits keep the lexicographic key order; the index breaks ties.
-        let pack = |k: &[i64; 3]| {
-            let o = |a: usize| (k[a] - lo[a]) as u64;
-            (o(0) << (2 * BITS) | o(1) << BITS | o(2)) as u128
-        };
-        let mut packed: Vec<u128> = keys.par_iter().enumerate().map(|(i, k)| pack(k) << 32 | i as u128).collect();
-        packed.par_sort_unstable();
-        packed.into_par_iter().map(|v| v as u32).collect()
-    } else {
-        let mut keyed: Vec<([i64; 3], u32)> = keys.par_iter().enumerate().map(|(i, &k)| (k, i as u32)).collect();
-        keyed.par_sort_unstable();
-        keyed.into_par_iter().map(|(_, i)| i).collect()
+/// Bits per axis of a packed key, and the bias that makes a signed offset non-negative.
+const PACK_BITS: u32 = 21;
+const PACK_BIAS: i64 = 1 << (PACK_BITS - 1);
+
+/// One pass accumulating (sum, count) per key in input order, then the occupied voxels in key
+/// order: the same sums as a sort by (key, index), in O(n + m log m) for m voxels.
+fn centroids_by_key<K: Ord + Copy + Send + std::hash::Hash>(
+    points_m: &[DVec3],
+    key: impl Fn(DVec3) -> K,
+) -> Vec<DVec3> {
+    let mut sums: HashMap<K, (DVec3, u32), FixedState> =
+        HashMap::with_capacity_and_hasher(points_m.len() / 4 + 16, FixedState::default());
+    for &p in points_m {
+        let cell = sums.entry(key(p)).or_insert((DVec3::ZERO, 0));
+        cell.0 += p;
+        cell.1 += 1;
     }
+    let mut voxels: Vec<(K, DVec3, u32)> = sums.into_iter().map(|(k, (s, n))| (k, s, n)).collect();
+    voxels.par_sort_unstable_by_key(|v| v.0);
+    voxels.into_iter().map(|(_, sum, n)| sum / f64::from(n)).collect()
 }
 
 #[cfg(test)]
@@ -77,10 +80,15 @@ mod tests {
     }
 
     #[test]
-    fn packed_and_wide_key_orders_agree() {
-        let keys = [[3, -1, 0], [-2, 5, 5], [3, -1, 0], [-2, 4, 9], [0, 0, 0]];
-        assert_eq!(sorted_by_key(&keys), vec![3, 1, 4, 0, 2]);
-        let wide = [[3, -1, 0], [-2, 5, 5], [3, -1, 0], [-2, 4, 9], [1 << 40, 0, 0]];
-        assert_eq!(sorted_by_key(&wide), vec![3, 1, 0, 2, 4]);
+    fn packed_and_wide_keys_give_the_same_centroids() {
+        // Offsets beyond 2^20 voxels from the first point take the unpacked path; the order must
+        // be the (ix, iy, iz) order either way.
+        let near = [DVec3::new(0.5, -3.5, 2.5), DVec3::new(-7.5, 0.5, 0.5), DVec3::new(0.6, -3.4, 2.4)];
+        let out = voxel_downsample(&near, 1.0).unwrap_or_default();
+        assert_eq!(out, vec![DVec3::new(-7.5, 0.5, 0.5), (near[0] + near[2]) / 2.0]);
+        let mut wide = near.to_vec();
+        wide.push(DVec3::new(3.0e6, 0.0, 0.0));
+        let out = voxel_downsample(&wide, 1.0).unwrap_or_default();
+        assert_eq!(out, vec![DVec3::new(-7.5, 0.5, 0.5), (near[0] + near[2]) / 2.0, DVec3::new(3.0e6, 0.0, 0.0)]);
     }
 }

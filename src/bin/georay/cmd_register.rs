@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use georay::geometry::Pose;
 use georay::registration::{
-    matrix_text, pose_from_matrix_text, register_timed, IcpConfig, IcpMethod, MultiScaleConfig, TimedRegistration,
+    matrix_text, pose_from_matrix_text, register_timed, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig,
+    TimedRegistration,
 };
 
 /// The ICP error metric on the command line.
@@ -39,6 +40,10 @@ pub struct Args {
     /// Huber kernel threshold on the ICP residual, metres (robust to outliers); off if absent.
     #[arg(long)]
     huber_m: Option<f64>,
+    /// Statistical outlier removal on the finest target cloud: drop points whose mean distance to their
+    /// 8 nearest neighbours exceeds the cloud's mean by this many standard deviations; 0 = off.
+    #[arg(long, default_value_t = 3.0)]
+    outlier_std: f64,
     /// Where the nearest-neighbour queries run.
     #[arg(long, value_enum, default_value = "auto")]
     backend: georay::Backend,
@@ -67,6 +72,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         voxel_m: args.voxel_m,
         correspondence_per_voxel: args.correspondence_per_voxel,
         icp: IcpConfig { method, huber_delta_m: args.huber_m, ..IcpConfig::default() },
+        outliers: (args.outlier_std > 0.0)
+            .then_some(OutlierConfig { std_ratio: args.outlier_std, ..OutlierConfig::default() }),
         ..MultiScaleConfig::default()
     };
     let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
