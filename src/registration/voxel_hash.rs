@@ -48,12 +48,19 @@ pub struct VoxelHashGrid {
     radius_m: f64,
     /// `capacity - 1`, capacity a power of two.
     mask: u32,
-    slot_key: Vec<[i32; 3]>,
-    slot_start: Vec<u32>,
+    /// Open-addressing table; a slot with `count == 0` is empty.
+    slots: Vec<Slot>,
+    /// Target points with their input index, grouped by cell.
+    sorted: Vec<(DVec3, u32)>,
+}
+
+/// One hash slot: a cell key and its run in [`VoxelHashGrid::sorted`] (20 bytes, one cache line).
+#[derive(Debug, Clone, Copy, Default)]
+struct Slot {
+    key: [i32; 3],
+    start: u32,
     /// Points in the cell; 0 marks an empty slot.
-    slot_count: Vec<u32>,
-    sorted_points_m: Vec<DVec3>,
-    sorted_index: Vec<u32>,
+    count: u32,
 }
 
 /// Spatial hash of a cell key (Teschner et al. 2003, "Optimized Spatial Hashing", eq. 1).
@@ -62,26 +69,6 @@ pub fn cell_hash(key: [i32; 3]) -> u32 {
         ^ (key[1] as u32).wrapping_mul(19_349_663)
         ^ (key[2] as u32).wrapping_mul(83_492_791)
 }
-
-/// The 27 cell offsets, the query's own cell first, then faces, edges and corners (nearest first).
-const SCAN_ORDER: [(i32, i32, i32); 27] = {
-    let mut order = [(0, 0, 0); 27];
-    let mut n = 0;
-    let mut ring = 0;
-    while ring <= 3 {
-        let mut i: i32 = 0;
-        while i < 27 {
-            let (dx, dy, dz) = (i / 9 - 1, (i / 3) % 3 - 1, i % 3 - 1);
-            if dx.abs() + dy.abs() + dz.abs() == ring {
-                order[n] = (dx, dy, dz);
-                n += 1;
-            }
-            i += 1;
-        }
-        ring += 1;
-    }
-    order
-};
 
 /// Runs of equal cell keys in `(key, index)` pairs sorted by key: `(key, first position, count)`.
 /// Shared by this grid and the GPU kernel's table builder, so both lay cells out identically.
@@ -121,28 +108,17 @@ impl VoxelHashGrid {
             target_m.par_iter().enumerate().map(|(i, &p)| (cell_of(p, radius_m), i as u32)).collect();
         // (key, index) pairs are unique, so the parallel unstable sort has one possible result.
         keyed.par_sort_unstable();
-        let sorted_points_m = keyed.iter().map(|&(_, i)| target_m[i as usize]).collect();
-        let sorted_index = keyed.iter().map(|&(_, i)| i).collect();
+        let sorted = keyed.iter().map(|&(_, i)| (target_m[i as usize], i)).collect();
         let cells = cell_runs(&keyed);
         let capacity = (2 * cells.len()).max(16).next_power_of_two();
         let mask = (capacity - 1) as u32;
-        let mut grid = Self {
-            radius_m,
-            mask,
-            slot_key: vec![[0; 3]; capacity],
-            slot_start: vec![0; capacity],
-            slot_count: vec![0; capacity],
-            sorted_points_m,
-            sorted_index,
-        };
+        let mut grid = Self { radius_m, mask, slots: vec![Slot::default(); capacity], sorted };
         for (key, start, count) in cells {
             let mut slot = cell_hash(key) & mask;
-            while grid.slot_count[slot as usize] != 0 {
+            while grid.slots[slot as usize].count != 0 {
                 slot = (slot + 1) & mask;
             }
-            grid.slot_key[slot as usize] = key;
-            grid.slot_start[slot as usize] = start;
-            grid.slot_count[slot as usize] = count;
+            grid.slots[slot as usize] = Slot { key, start, count };
         }
         Ok(grid)
     }
@@ -154,12 +130,12 @@ impl VoxelHashGrid {
 
     /// Number of target points.
     pub fn len(&self) -> usize {
-        self.sorted_index.len()
+        self.sorted.len()
     }
 
     /// True when the grid holds no point.
     pub fn is_empty(&self) -> bool {
-        self.sorted_index.is_empty()
+        self.sorted.is_empty()
     }
 
     /// `(start, count)` of a cell's run in the sorted arrays, when the cell is occupied.
@@ -167,12 +143,12 @@ impl VoxelHashGrid {
         let mut slot = cell_hash(key) & self.mask;
         // Linear probing ends at an empty slot; the table is at most half full, so this terminates.
         loop {
-            let count = self.slot_count[slot as usize];
-            if count == 0 {
+            let entry = self.slots[slot as usize];
+            if entry.count == 0 {
                 return None;
             }
-            if self.slot_key[slot as usize] == key {
-                return Some((self.slot_start[slot as usize] as usize, count as usize));
+            if entry.key == key {
+                return Some((entry.start as usize, entry.count as usize));
             }
             slot = (slot + 1) & self.mask;
         }
@@ -198,23 +174,49 @@ impl VoxelHashGrid {
         };
         let mut best_index = NO_NEIGHBOUR;
         let mut best_sq_m2 = f64::INFINITY;
-        // The fixed 27-cell scan, centre cell first; a cell whose box lies farther than the best hit
-        // (or the radius) so far is skipped. The bound is shrunk by a relative 1e-9 against rounding,
-        // so ties are still scanned and the answer equals the exhaustive scan's.
-        for (dx, dy, dz) in SCAN_ORDER {
-            let (gx, gy, gz) = (gap_m(dx, inside.x), gap_m(dy, inside.y), gap_m(dz, inside.z));
-            let box_sq_m2 = (gx * gx + gy * gy + gz * gz) * (1.0 - 1e-9);
-            if box_sq_m2 > best_sq_m2.min(radius_sq_m2) {
-                continue;
+        let scan = |key: [i32; 3], best_index: &mut u32, best_sq_m2: &mut f64| {
+            let Some((start, count)) = self.find_cell(key) else { return };
+            for &(p, index) in &self.sorted[start..start + count] {
+                let d_sq = (query_m - p).length_squared();
+                if d_sq <= radius_sq_m2 && (d_sq < *best_sq_m2 || (d_sq == *best_sq_m2 && index < *best_index)) {
+                    *best_sq_m2 = d_sq;
+                    *best_index = index;
+                }
             }
-            let key = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
-            let Some((start, count)) = self.find_cell(key) else { continue };
-            for k in start..start + count {
-                let d_sq = (query_m - self.sorted_points_m[k]).length_squared();
-                let index = self.sorted_index[k];
-                if d_sq <= radius_sq_m2 && (d_sq < best_sq_m2 || (d_sq == best_sq_m2 && index < best_index)) {
-                    best_sq_m2 = d_sq;
-                    best_index = index;
+        };
+        // The query's own cell first; then only the neighbours whose box can still hold a point at
+        // least as near as the best so far (or the radius). The bound is shrunk by a relative 1e-9
+        // against rounding, so ties are still scanned and the answer equals the exhaustive scan's.
+        scan(centre, &mut best_index, &mut best_sq_m2);
+        let bound_sq = |best: f64| best.min(radius_sq_m2);
+        let b = bound_sq(best_sq_m2);
+        // Per axis, the offsets (-1, 0, +1) whose slab is within the bound: a face gap g counts when
+        // g^2 (1 - 1e-9) <= bound.
+        let offsets = |f: f64| {
+            let mut list = [0i32; 3];
+            let mut n = 1;
+            for d in [-1, 1] {
+                let g = gap_m(d, f);
+                if g * g * (1.0 - 1e-9) <= b {
+                    list[n] = d;
+                    n += 1;
+                }
+            }
+            (list, n)
+        };
+        let ((ox, nx), (oy, ny), (oz, nz)) = (offsets(inside.x), offsets(inside.y), offsets(inside.z));
+        for &dx in &ox[..nx] {
+            for &dy in &oy[..ny] {
+                for &dz in &oz[..nz] {
+                    if (dx, dy, dz) == (0, 0, 0) {
+                        continue;
+                    }
+                    let (gx, gy, gz) = (gap_m(dx, inside.x), gap_m(dy, inside.y), gap_m(dz, inside.z));
+                    let box_sq_m2 = (gx * gx + gy * gy + gz * gz) * (1.0 - 1e-9);
+                    if box_sq_m2 > bound_sq(best_sq_m2) {
+                        continue;
+                    }
+                    scan([centre[0] + dx, centre[1] + dy, centre[2] + dz], &mut best_index, &mut best_sq_m2);
                 }
             }
         }
