@@ -10,7 +10,7 @@ use super::icp::{descend, summarise, IcpConfig, IcpTarget};
 use super::normals::{estimate_normals, NormalConfig};
 use super::outliers::{remove_outliers_with_normals, remove_statistical_outliers, OutlierConfig};
 use super::voxel::voxel_downsample;
-use super::voxel_hash::NearestNeighbours;
+use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
 use super::{IcpMethod, RegistrationResult};
 use crate::geometry::Pose;
 use crate::gpu::GpuContext;
@@ -65,7 +65,8 @@ pub struct StageTimings {
     pub voxel_m: f64,
     /// Downsampling both raw clouds (0 at the finest stage, which reuses the finest clouds).
     pub downsample_s: f64,
-    /// Target normals (0 for point-to-point, and at the finest stage when they came with the outliers).
+    /// Target normals (0 for point-to-point and at the finest stage, whose normals are computed with
+    /// the outliers; a coarse stage looks up the finest normals).
     pub normals_s: f64,
     /// Building the target's voxel hash (and uploading it, on the GPU).
     pub index_s: f64,
@@ -135,6 +136,24 @@ struct Stage<'a> {
     gpu_nn: Option<GpuVoxelHash<'a>>,
 }
 
+/// A coarse stage's target normals: each point takes the normal of the nearest finest-stage target
+/// point within the stage's voxel edge (None when there is none). One voxel-hash query per point
+/// instead of a k-NN search and a PCA; a coarse stage only seeds the next one, and the finest
+/// normals are the ones the result rests on.
+fn normals_from_finest(
+    coarse_m: &[DVec3],
+    fine_m: &[DVec3],
+    fine_normals: &[Option<DVec3>],
+    voxel_m: f64,
+) -> Result<Vec<Option<DVec3>>> {
+    let grid = VoxelHashGrid::new(fine_m, voxel_m)?;
+    Ok(grid
+        .nearest_all(coarse_m)
+        .into_iter()
+        .map(|hit| hit.and_then(|h| fine_normals.get(h.index as usize).copied().flatten()))
+        .collect())
+}
+
 /// [`register_on`], also reporting where the time went.
 pub fn register_timed(
     source_m: &[DVec3],
@@ -188,6 +207,9 @@ pub fn register_timed(
         }
         None => (fine_source, fine_target),
     };
+    if plane && fine_normals.is_none() {
+        fine_normals = Some(estimate_normals(&fine_target, &config.normals)?);
+    }
     let outliers_s = seconds_since(&mut clock);
     let mut stages = Vec::with_capacity(config.scales.len());
     let mut stage_timings = Vec::with_capacity(config.scales.len());
@@ -211,7 +233,8 @@ pub fn register_timed(
         }
         let normals = match (&fine_normals, plane) {
             (Some(n), true) if finest => n.clone(),
-            (_, true) => estimate_normals(&target, &config.normals)?,
+            (Some(n), true) => normals_from_finest(&target, &fine_target, n, voxel_m)?,
+            (None, true) => estimate_normals(&target, &config.normals)?,
             (_, false) => Vec::new(),
         };
         let normals_s = seconds_since(&mut clock);
