@@ -57,6 +57,10 @@ pub struct SimConfig {
     /// Boresight error written into the delivered calibration of the first camera, degrees
     /// (the images are rendered with the true calibration): 0 = correct calibration.
     pub camera_boresight_error_deg: f64,
+    /// Per-image exposure error: each image's pixels are scaled by `exp(sigma * n)`, n ~ N(0, 1)
+    /// per image (auto-exposure / gain differences between shots), then clamped to 0..255; the gains
+    /// are written to ground_truth/image_exposure.csv. 0 = every image at gain 1.
+    pub image_exposure_sigma: f64,
     /// Write a KITTI-format scan sequence (velodyne .bin + poses + calib) of the first LiDAR.
     pub kitti_sequence: bool,
     /// Geodetic origin of the local ENU world (SBET output), degrees and metres.
@@ -83,6 +87,7 @@ impl Default for SimConfig {
             imu_noise: true,
             imu_rate_hz: 200.0,
             camera_boresight_error_deg: 0.0,
+            image_exposure_sigma: 0.0,
             kitti_sequence: true,
             origin_lat_lon_h: [45.0, 7.0, 250.0],
             start_time_s: 302_400.0,

@@ -11,7 +11,7 @@ use super::config::{PlotsPlatform, SceneKind, SimConfig};
 use super::corridor::build_corridor;
 use super::imu::{imu_csv, simulate_imu, ImuNoise};
 use super::lidar::{simulate_revolution, LidarNoise};
-use super::noise::random_walk;
+use super::noise::{gaussian, random_walk};
 use super::outputs::{
     kitti_chunk, local_enu, revolution_chunks, sbet_records, small_rotation, write_json, write_kitti_odometry_calib,
 };
@@ -143,7 +143,7 @@ pub fn generate(cfg: &SimConfig, out_dir: &Path, progress: &mut dyn FnMut(&str))
     write_atomically(&p, |f| std::io::Write::write_all(f, text.as_bytes()).map_err(|e| Error::io(&p, e)))?;
     files.push(p);
 
-    let (images, image_pixels) = write_cameras(&world, out_dir, &mut files, progress)?;
+    let (images, image_pixels) = write_cameras(&world, cfg, out_dir, &mut files, progress)?;
     let (lidar_points, lidar_files, kitti_scans) = write_lidars(&world, cfg, &measured, out_dir, &mut files, progress)?;
     super::truth::write_ground_truth(&world, cfg, out_dir, &mut files)?;
     let project = super::truth::write_project(&world, cfg, out_dir, &lidar_files)?;
@@ -174,22 +174,42 @@ pub fn image_times(world: &World, cam: &SimCamera) -> Vec<f64> {
     out
 }
 
+/// Noise seed offset of the per-image exposure gains (kept apart from the LiDAR and IMU streams).
+const EXPOSURE_SEED_XOR: u64 = 0x0E7F_05E5_0000_0001;
+
+/// The exposure gain of image `k` of camera `camera_index`: `exp(sigma * n)`, n ~ N(0, 1).
+pub fn image_exposure_gain(cfg: &SimConfig, camera_index: usize, k: usize) -> f64 {
+    if cfg.image_exposure_sigma == 0.0 {
+        return 1.0;
+    }
+    (cfg.image_exposure_sigma * gaussian(cfg.seed ^ EXPOSURE_SEED_XOR, camera_index as u64, k as u64)).exp()
+}
+
 fn write_cameras(
     world: &World,
+    cfg: &SimConfig,
     out_dir: &Path,
     files: &mut Vec<PathBuf>,
     progress: &mut dyn FnMut(&str),
 ) -> Result<(u64, u64)> {
     let (mut images, mut pixels) = (0u64, 0u64);
-    for cam in &world.cameras {
+    let mut gains_csv = String::from("camera,image,gain\n");
+    for (camera_index, cam) in world.cameras.iter().enumerate() {
         let dir = out_dir.join("cameras").join(&cam.name);
         create_dir(&dir)?;
         let mut times = Vec::new();
         let rays = PixelRays::new(&cam.camera);
         for (k, t) in image_times(world, cam).into_iter().enumerate() {
             let world_from_camera = world.motion.world_from_body(t) * cam.mounting.body_from_sensor();
-            let img = render_image(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m);
+            let mut img = render_image(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m);
             let name = format!("{k:06}.png");
+            let gain = image_exposure_gain(cfg, camera_index, k);
+            if gain != 1.0 {
+                for v in img.iter_mut() {
+                    *v = (f64::from(*v) * gain).round().clamp(0.0, 255.0) as u8;
+                }
+            }
+            gains_csv.push_str(&format!("{},{name},{gain:.9}\n", cam.name));
             let path = dir.join(&name);
             write_atomically(&path, |f| {
                 img.write_to(f, image::ImageFormat::Png).map_err(|e| Error::io(&path, std::io::Error::other(e)))
@@ -202,6 +222,11 @@ fn write_cameras(
         write_image_times(&p, &times)?;
         files.push(p);
         progress(&format!("camera {}: {} images", cam.name, times.len()));
+    }
+    if cfg.image_exposure_sigma != 0.0 {
+        let p = out_dir.join("ground_truth/image_exposure.csv");
+        write_atomically(&p, |f| std::io::Write::write_all(f, gains_csv.as_bytes()).map_err(|e| Error::io(&p, e)))?;
+        files.push(p);
     }
     Ok((images, pixels))
 }

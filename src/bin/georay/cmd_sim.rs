@@ -37,6 +37,10 @@ pub struct Args {
     /// Boresight error (yaw) put into the delivered calibration of the first camera, degrees.
     #[arg(long, default_value_t = 0.0)]
     boresight_error_deg: f64,
+    /// Per-image exposure error, 1 sigma of the log gain (0.2 = about +-20 % brightness between
+    /// shots); the true gains go to ground_truth/image_exposure.csv.
+    #[arg(long, default_value_t = 0.0)]
+    exposure_sigma: f64,
     /// Turn IMU noise off.
     #[arg(long)]
     no_imu_noise: bool,
@@ -55,6 +59,10 @@ impl Args {
     fn config(&self) -> anyhow::Result<SimConfig> {
         anyhow::ensure!(self.length_m.is_finite() && self.length_m >= 20.0, "--length-m must be at least 20 m");
         anyhow::ensure!(
+            self.exposure_sigma.is_finite() && (0.0..=2.0).contains(&self.exposure_sigma),
+            "--exposure-sigma must be 0..2"
+        );
+        anyhow::ensure!(
             self.image_size_px.iter().all(|&s| (16..=8192).contains(&s)),
             "--image-size-px must be 16..8192"
         );
@@ -67,6 +75,7 @@ impl Args {
             lidar_range_sigma_m: self.lidar_noise_m,
             gnss_position_walk_m_per_sqrt_s: self.gnss_walk_m,
             camera_boresight_error_deg: self.boresight_error_deg,
+            image_exposure_sigma: self.exposure_sigma,
             imu_noise: !self.no_imu_noise,
             kitti_sequence: !self.no_kitti,
             days_after_planting: self.days_after_planting,
