@@ -3,3 +3,4 @@
 pub mod nn_voxel_hash;
 pub mod project_points;
 pub mod splat_depth;
+pub mod visibility_sample;

@@ -24,3 +24,4 @@ mod registration;
 mod shader_validation;
 mod sim_world;
 mod trajectory_readers;
+mod visibility_sample_backends;
