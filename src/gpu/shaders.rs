@@ -5,6 +5,7 @@ pub const SHADERS: &[(&str, &str)] = &[
     ("nn_voxel_hash", include_str!("../../shaders/nn_voxel_hash.wgsl")),
     ("project_points", include_str!("../../shaders/project_points.wgsl")),
     ("splat_depth", include_str!("../../shaders/splat_depth.wgsl")),
+    ("splat_depth_index", include_str!("../../shaders/splat_depth_index.wgsl")),
     ("visibility_sample", include_str!("../../shaders/visibility_sample.wgsl")),
 ];
 

@@ -3,4 +3,5 @@
 pub mod nearest;
 pub mod project_points;
 pub mod splat_depth;
+pub mod splat_depth_index;
 pub mod visibility_sample;

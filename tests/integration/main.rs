@@ -23,5 +23,6 @@ mod qc_snapshots;
 mod registration;
 mod shader_validation;
 mod sim_world;
+mod splat_depth_index_backends;
 mod trajectory_readers;
 mod visibility_sample_backends;

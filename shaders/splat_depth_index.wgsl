@@ -1,0 +1,61 @@
+// splat_depth_index: projected points -> per-pixel nearest (depth, point index), one invocation per
+// point. As splat_depth (same pixels, same square, same filter), but each pixel keeps the 64-bit
+// key (f32 depth bits << 32) | point index with atomicMin: positive finite f32 bits order like the
+// values, so the key's minimum is the nearest depth and, among equal depths, the lowest index -
+// whatever the invocation order (deterministic). The key's high half equals splat_depth's map.
+// The buffer is pre-filled with u64::MAX ("no point": high half = EMPTY_DEPTH_BITS).
+// Needs SHADER_INT64 + SHADER_INT64_ATOMIC_MIN_MAX (naga: no `enable` directive; atomicMin on
+// atomic<u64> in storage, result unused). CPU twin: src/cpu/splat_depth_index.rs.
+
+// Keep in sync with src/kernels/splat_depth_index.rs (SplatIndexParams, 32 bytes).
+struct SplatIndexParams {
+    width_px: u32,
+    height_px: u32,
+    splat_radius_px: u32,
+    point_count: u32,
+    // Index of this dispatch's first point in the whole point list (chunks continue the count).
+    first_index: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// Keep in sync with src/kernels/project_points.rs (ProjectedPoint, 16 bytes).
+struct ProjectedPoint {
+    u_px: f32,
+    v_px: f32,
+    depth_m: f32,
+    code: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: SplatIndexParams;
+@group(0) @binding(1) var<storage, read> projected: array<ProjectedPoint>;
+// Row-major width_px * height_px keys.
+@group(0) @binding(2) var<storage, read_write> depth_index: array<atomic<u64>>;
+
+@compute @workgroup_size(256)
+fn splat_depth_index(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.point_count) {
+        return;
+    }
+    let p = projected[i];
+    if (p.code != 0u || !(p.depth_m > 0.0 && p.depth_m <= 3.4028235e38)) {
+        return;
+    }
+    let cu = i32(floor(p.u_px + 0.5));
+    let cv = i32(floor(p.v_px + 0.5));
+    let r = i32(params.splat_radius_px);
+    let w = i32(params.width_px);
+    let h = i32(params.height_px);
+    let key = (u64(bitcast<u32>(p.depth_m)) << 32u) | u64(params.first_index + i);
+    let y0 = max(cv - r, 0);
+    let y1 = min(cv + r, h - 1);
+    let x0 = max(cu - r, 0);
+    let x1 = min(cu + r, w - 1);
+    for (var y = y0; y <= y1; y = y + 1) {
+        for (var x = x0; x <= x1; x = x + 1) {
+            atomicMin(&depth_index[u32(y) * params.width_px + u32(x)], key);
+        }
+    }
+}

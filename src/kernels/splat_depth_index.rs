@@ -1,0 +1,171 @@
+//! `splat_depth_index` pipeline: projected points -> per-pixel u64 (depth bits << 32 | point index)
+//! via 64-bit atomicMin, chunked; only on adapters with SHADER_INT64_ATOMIC_MIN_MAX.
+
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::kernels::project_points::ProjectedPoint;
+use crate::{Error, Result};
+
+/// Uniform parameters. Keep in sync with shaders/splat_depth_index.wgsl (SplatIndexParams).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct SplatIndexParams {
+    /// Map width, pixels.
+    pub width_px: u32,
+    /// Map height, pixels.
+    pub height_px: u32,
+    /// Each point covers the (2r+1)^2 square of pixels around its own pixel.
+    pub splat_radius_px: u32,
+    /// Points in this dispatch (set per chunk).
+    pub point_count: u32,
+    /// Index of the dispatch's first point in the whole list (set per chunk).
+    pub first_index: u32,
+    pub _pad: [u32; 3],
+}
+const _: () = assert!(std::mem::size_of::<SplatIndexParams>() == 32);
+
+/// Key of a pixel no point reached: the buffer's sentinel (depth half = `EMPTY_DEPTH_BITS`).
+pub const EMPTY_DEPTH_INDEX: u64 = u64::MAX;
+
+/// The key a point writes: its f32 depth bits in the high half, its index in the low half, so the
+/// minimum is the nearest depth and, among equal depths, the lowest index.
+pub fn depth_index_key(depth_m: f32, index: u32) -> u64 {
+    u64::from(depth_m.to_bits()) << 32 | u64::from(index)
+}
+
+/// The depth bits of a key (what `splat_depth` stores for the same pixel).
+pub fn key_depth_bits(key: u64) -> u32 {
+    (key >> 32) as u32
+}
+
+/// The point index of a key (u32::MAX for [`EMPTY_DEPTH_INDEX`]).
+pub fn key_point_index(key: u64) -> u32 {
+    key as u32
+}
+
+const WORKGROUP_SIZE: u32 = 256;
+const INPUT_BYTES_PER_POINT: u64 = std::mem::size_of::<ProjectedPoint>() as u64;
+const BYTES_PER_PIXEL: u64 = 8;
+
+/// The compiled pipeline; reusable for any number of maps.
+pub struct SplatDepthIndexPipeline {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    max_points_per_dispatch: usize,
+    max_binding_bytes: u64,
+}
+
+impl SplatDepthIndexPipeline {
+    /// Compile the kernel on `ctx`; an error (not a panic) where the adapter lacks 64-bit atomic
+    /// min/max or the driver rejects the shader: use the u32 `splat_depth` there.
+    pub fn new(ctx: &GpuContext) -> Result<Self> {
+        if !ctx.adapter.has_int64_atomic_min_max {
+            return Err(Error::Gpu(format!(
+                "{} has no SHADER_INT64_ATOMIC_MIN_MAX: splat_depth_index needs 64-bit atomicMin",
+                ctx.adapter.name
+            )));
+        }
+        let source =
+            shader_source("splat_depth_index").ok_or_else(|| Error::Gpu("splat_depth_index.wgsl missing".into()))?;
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("splat_depth_index"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("splat_depth_index"),
+            layout: None,
+            module: &module,
+            entry_point: Some("splat_depth_index"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("splat_depth_index does not compile on {}: {e}", ctx.adapter.name)));
+        }
+        let layout = pipeline.get_bind_group_layout(0);
+        let max_binding_bytes = ctx.max_binding_bytes();
+        let by_binding = max_binding_bytes / INPUT_BYTES_PER_POINT;
+        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
+        let max_points_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
+        Ok(Self { pipeline, layout, max_points_per_dispatch, max_binding_bytes })
+    }
+
+    /// Points per dispatch (bounded by the storage binding and workgroup-count limits).
+    pub fn max_points_per_dispatch(&self) -> usize {
+        self.max_points_per_dispatch
+    }
+
+    /// The same pipeline with smaller dispatches (at least 1, at most the hardware bound), so tests
+    /// can cross chunk boundaries with few points.
+    pub fn with_max_points_per_dispatch(mut self, points: usize) -> Self {
+        self.max_points_per_dispatch = points.clamp(1, self.max_points_per_dispatch);
+        self
+    }
+
+    /// Splat `projected` (point i has index i) into a `width_px * height_px` map (row-major) of
+    /// keys; [`EMPTY_DEPTH_INDEX`] where no point landed. The map stays on the device across chunks.
+    pub fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        params: &SplatIndexParams,
+        projected: &[ProjectedPoint],
+    ) -> Result<Vec<u64>> {
+        let pixels = u64::from(params.width_px) * u64::from(params.height_px);
+        let map_bytes = pixels * BYTES_PER_PIXEL;
+        if pixels == 0 || map_bytes > self.max_binding_bytes {
+            return Err(Error::InvalidInput(format!(
+                "depth-index map {}x{} px needs {map_bytes} bytes; one binding holds 1..={} bytes",
+                params.width_px, params.height_px, self.max_binding_bytes
+            )));
+        }
+        // Index u32::MAX is the empty key's low half; every real index must stay below it.
+        if projected.len() >= u32::MAX as usize {
+            return Err(Error::InvalidInput(format!("{} points: indices must fit below u32::MAX", projected.len())));
+        }
+        let device = &ctx.device;
+        let map = storage_buffer_with_sentinel(device, "splat_depth_index map", map_bytes);
+        for (k, chunk) in projected.chunks(self.max_points_per_dispatch).enumerate() {
+            let chunk_params = SplatIndexParams {
+                point_count: chunk.len() as u32,
+                first_index: (k * self.max_points_per_dispatch) as u32,
+                ..*params
+            };
+            let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("splat_depth_index params"),
+                contents: bytemuck::bytes_of(&chunk_params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("splat_depth_index input"),
+                contents: bytemuck::cast_slice(chunk),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("splat_depth_index"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: input.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: map.as_entire_binding() },
+                ],
+            });
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("splat_depth_index") });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("splat_depth_index"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups((chunk.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+            }
+            ctx.queue.submit([encoder.finish()]);
+        }
+        let bytes = read_buffer(device, &ctx.queue, &map, map_bytes)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+}
