@@ -2,8 +2,9 @@
 //!
 //! Per chunk of points (bounded memory whatever the corridor length): candidate images by time
 //! window, then per image (ascending id) project the chunk and its neighbours, splat their depth map,
-//! keep the chunk's points that are in view, unmasked and not behind the map (DepthTolerance), sample
-//! the image bilinearly and feed [`PointColor`] under the policy. Occluders scanned in the previous or
+//! and run `visibility_sample` (GPU kernel or CPU twin, see [`super::visibility`]): the chunk's
+//! points in view, unmasked and not behind the map (DepthTolerance) get the bilinear colour, which
+//! feeds [`PointColor`] under the policy on the CPU. Occluders scanned in the previous or
 //! next chunk count, as the depth map is built from all three.
 
 use std::collections::BTreeSet;
@@ -15,12 +16,13 @@ use serde::Serialize;
 
 use super::colorize_blend::{ColorPolicy, Observation, PointColor};
 use super::colorize_images::{ImageCache, ImageCatalogue};
-use super::depth_map::{splat_projected, splat_projected_cpu, BinnedPoints, DepthTolerance, ImageView};
+use super::depth_map::{BinnedPoints, DepthTolerance, ImageView};
+use super::visibility::{sample_image, DeviceImages, SamplingBackend, SamplingOptions, SamplingPipelines};
 use crate::gpu::GpuContext;
 use crate::io::{
     open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
 };
-use crate::kernels::splat_depth::SplatDepthPipeline;
+use crate::kernels::visibility_sample::STATUS_VISIBLE;
 use crate::project::Project;
 use crate::{Backend, Error, Result};
 
@@ -34,7 +36,7 @@ pub const VIEW_COUNT_FIELD: &str = "view_count";
 pub struct ColorizeOptions {
     /// Image choice / blend policy.
     pub policy: ColorPolicy,
-    /// Kernel backend for projection and depth splatting.
+    /// Kernel backend for projection, depth splatting and visibility sampling.
     pub backend: Backend,
     /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
     pub chunk_points: usize,
@@ -109,8 +111,8 @@ pub fn colorize_file(
     let trajectory = super::sensors::project_trajectory(project)?;
     let catalogue = ImageCatalogue::from_project(project, &trajectory)?;
     let ctx = GpuContext::resolve(options.backend)?;
-    let pipeline = ctx.as_ref().map(SplatDepthPipeline::new).transpose()?;
-    let gpu = ctx.as_ref().zip(pipeline.as_ref());
+    let pipelines = ctx.as_ref().map(SamplingPipelines::new).transpose()?;
+    let gpu = ctx.as_ref().zip(pipelines.as_ref());
     let mut reader = open_point_cloud(input)?;
     let total = reader.point_count();
     let write_options = LasWriteOptions {
@@ -133,6 +135,7 @@ pub fn colorize_file(
     let mut run = Run {
         catalogue: &catalogue,
         cache: ImageCache::default(),
+        device_images: DeviceImages::default(),
         options,
         gpu,
         used: BTreeSet::new(),
@@ -175,8 +178,10 @@ pub fn colorize_file(
 struct Run<'a> {
     catalogue: &'a ImageCatalogue,
     cache: ImageCache,
+    /// GPU copies of the cached images (empty on the CPU backend).
+    device_images: DeviceImages,
     options: &'a ColorizeOptions,
-    gpu: Option<(&'a GpuContext, &'a SplatDepthPipeline)>,
+    gpu: Option<(&'a GpuContext, &'a SamplingPipelines)>,
     used: BTreeSet<u32>,
     summary: ColorizeSummary,
 }
@@ -225,16 +230,21 @@ impl Run<'_> {
             tracing::warn!(chunk = self.summary.chunks, "no image timestamp within the chunk's time window");
         }
         self.cache.retain(&candidates);
+        self.device_images.retain(&candidates);
         // Colours in `binned` order; scattered back to the chunk's order at the end.
         let mut sorted_colours = vec![PointColor::default(); cur.len()];
-        let (o, tol) = (self.options, self.options.depth_tolerance);
+        let o = self.options;
+        let sampling = SamplingOptions {
+            depth_test: o.depth_test,
+            splat_radius_px: o.splat_radius_px,
+            tolerance: o.depth_tolerance,
+        };
         let (mut scratch, mut projected) = (Vec::new(), Vec::new());
         let times = cur.gps_time_s.as_deref();
         for id in candidates {
             let Some(im) = self.catalogue.images.get(id as usize) else { continue };
             let camera = &self.catalogue.cameras[im.camera_index];
-            let mask = self.catalogue.masks[im.camera_index].as_ref();
-            let project_gpu = self.gpu.map(|(c, p)| (c, p.project_pipeline()));
+            let project_gpu = self.gpu.map(|(c, p)| (c, p.splat.project_pipeline()));
             let view = ImageView::new(camera, &im.camera_from_world)?;
             projected.clear();
             let kept = view.project_bins(project_gpu, binned, &mut scratch, &mut projected)?;
@@ -243,34 +253,32 @@ impl Run<'_> {
                 continue;
             }
             let Some(img) = self.cache.get(self.catalogue, id, o.normalize_exposure) else { continue };
-            let depth = if o.depth_test {
-                let cur_len = projected.len();
+            // The depth map also holds the neighbour chunks' points (occluders scanned before/after).
+            let cur_len = projected.len();
+            if o.depth_test {
                 for neighbour in [prev, next].into_iter().flatten() {
                     view.project_bins(project_gpu, neighbour, &mut scratch, &mut projected)?;
                 }
-                let map = match self.gpu {
-                    Some(g) => splat_projected(Some(g), camera, &projected, o.splat_radius_px)?,
-                    None => splat_projected_cpu(camera, &projected, o.splat_radius_px)?,
-                };
-                projected.truncate(cur_len);
-                Some(map)
-            } else {
-                None
+            }
+            let backend = match self.gpu {
+                Some((ctx, pipelines)) => {
+                    let image = self.device_images.get_or_upload(ctx, pipelines, id, img)?;
+                    SamplingBackend::Gpu { ctx, pipelines, image }
+                }
+                None => SamplingBackend::Cpu,
             };
+            let samples = sample_image(backend, camera, img, &projected, cur_len, &sampling)?;
+            projected.truncate(cur_len);
             let jobs = bin_jobs(&mut sorted_colours, binned, &kept);
             let (tests, seen) = jobs
                 .into_par_iter()
                 .map(|(colours, start, offset)| {
                     let proj = &projected[offset..offset + colours.len()];
+                    let samples = &samples[offset..offset + colours.len()];
                     let mut counts = (0u64, 0u64);
-                    for (k, (pc, p)) in colours.iter_mut().zip(proj).enumerate() {
-                        if p.code != 0 {
-                            continue;
-                        }
-                        counts.0 += 1;
-                        let (u, v, d) = (f64::from(p.u_px), f64::from(p.v_px), f64::from(p.depth_m));
-                        let unmasked = mask.is_none_or(|m| m.allows(p.u_px, p.v_px));
-                        if !unmasked || depth.as_ref().is_some_and(|dm| !dm.is_visible(u, v, d, &tol)) {
+                    for (k, ((pc, p), sample)) in colours.iter_mut().zip(proj).zip(samples).enumerate() {
+                        counts.0 += u64::from(p.code == 0);
+                        if sample.status != STATUS_VISIBLE {
                             continue;
                         }
                         counts.1 += 1;
@@ -279,7 +287,7 @@ impl Run<'_> {
                         let range_m = in_camera.length();
                         let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
                         let time_gap_s = times.map(|t| (t[binned.order[j]] - im.time_s).abs());
-                        let rgb = img.sample_bilinear(p.u_px, p.v_px);
+                        let rgb = sample.rgb;
                         pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
                     }
                     counts

@@ -1,12 +1,14 @@
-//! Colorize inputs: the image catalogue (poses, masks), decoded images on demand, bilinear sampling.
+//! Colorize inputs: the image catalogue (poses, masks), decoded images (mask in alpha) on demand.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::camera::Camera;
+use crate::cpu::visibility_sample::sample_bilinear_rgba8;
 use crate::fusion::sensors::{camera_from_spec, image_camera_from_world};
 use crate::geometry::Pose;
 use crate::io::read_image;
+use crate::kernels::visibility_sample::pack_rgba8;
 use crate::project::Project;
 use crate::trajectory::Trajectory;
 use crate::{Error, Result};
@@ -142,37 +144,32 @@ impl ImageCatalogue {
     }
 }
 
-/// A decoded image as f32 RGB (0..255), with an exposure gain already applied.
+/// A decoded image as the `visibility_sample` kernel reads it: packed RGBA8 with the camera's mask
+/// folded into alpha (0 = masked), and the exposure gain applied when sampling.
 #[derive(Debug, Clone)]
 pub struct LoadedImage {
     /// Width, pixels.
     pub width_px: u32,
     /// Height, pixels.
     pub height_px: u32,
-    /// Row-major RGB.
-    pub rgb: Vec<[f32; 3]>,
+    /// Row-major pixels, `kernels::visibility_sample::pack_rgba8` layout.
+    pub rgba: Vec<u32>,
+    /// Exposure gain multiplied into every sampled colour (1 = none).
+    pub gain: f32,
 }
 
 impl LoadedImage {
-    /// From 8-bit RGB, each channel multiplied by `gain`.
-    pub fn from_rgb8(img: &image::RgbImage, gain: f32) -> Self {
-        let rgb = img.pixels().map(|p| [0, 1, 2].map(|c| f32::from(p.0[c]) * gain)).collect();
-        Self { width_px: img.width(), height_px: img.height(), rgb }
+    /// From 8-bit RGB; a pixel is usable where `mask` (of the same size) allows it, or everywhere.
+    pub fn from_rgb8(img: &image::RgbImage, gain: f32, mask: Option<&Mask>) -> Self {
+        let usable = |i: usize| mask.is_none_or(|m| m.usable.get(i).copied().unwrap_or(false));
+        let rgba = img.pixels().enumerate().map(|(i, p)| pack_rgba8(p.0, usable(i))).collect();
+        Self { width_px: img.width(), height_px: img.height(), rgba, gain }
     }
 
-    /// Bilinear RGB at `(u_px, v_px)` (pixel centres at integers), edges clamped.
+    /// Bilinear RGB times the gain at `(u_px, v_px)` (pixel centres at integers), edges clamped;
+    /// the kernel's arithmetic (masking is not applied here).
     pub fn sample_bilinear(&self, u_px: f32, v_px: f32) -> [f32; 3] {
-        let (w, h) = (self.width_px as i64, self.height_px as i64);
-        let (x0f, y0f) = (u_px.floor(), v_px.floor());
-        let (fx, fy) = (u_px - x0f, v_px - y0f);
-        let (x0, y0) = (x0f as i64, y0f as i64);
-        let at = |x: i64, y: i64| self.rgb[(y.clamp(0, h - 1) * w + x.clamp(0, w - 1)) as usize];
-        let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
-        [0, 1, 2].map(|k| {
-            let top = a[k] + (b[k] - a[k]) * fx;
-            let bottom = c[k] + (d[k] - c[k]) * fx;
-            top + (bottom - top) * fy
-        })
+        sample_bilinear_rgba8(self.width_px, self.height_px, &self.rgba, u_px, v_px, self.gain)
     }
 }
 
@@ -210,7 +207,8 @@ impl ImageCache {
                     } else {
                         1.0
                     };
-                    slot.insert(LoadedImage::from_rgb8(&img, gain));
+                    let mask = catalogue.masks.get(im.camera_index).and_then(Option::as_ref);
+                    slot.insert(LoadedImage::from_rgb8(&img, gain, mask));
                 }
                 Ok(img) => {
                     let why = format!(

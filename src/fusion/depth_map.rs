@@ -102,14 +102,8 @@ pub fn splat_params(camera: &Camera, splat_radius_px: u32) -> SplatParams {
     SplatParams { width_px: camera.width_px, height_px: camera.height_px, splat_radius_px, point_count: 0 }
 }
 
-/// Splat already-projected points (the `project_points` output for this camera) into a depth map;
-/// `gpu` = Some runs the WGSL kernel, None the CPU twin. Both give identical maps for identical input.
-pub fn splat_projected(
-    gpu: Option<(&GpuContext, &SplatDepthPipeline)>,
-    camera: &Camera,
-    projected: &[ProjectedPoint],
-    splat_radius_px: u32,
-) -> Result<DepthMap> {
+/// The splat's preconditions: a radius up to [`MAX_SPLAT_RADIUS_PX`] and a non-empty image.
+pub fn check_splat_inputs(camera: &Camera, splat_radius_px: u32) -> Result<()> {
     if splat_radius_px > MAX_SPLAT_RADIUS_PX {
         return Err(Error::InvalidInput(format!(
             "splat radius {splat_radius_px} px exceeds the maximum {MAX_SPLAT_RADIUS_PX} px"
@@ -118,6 +112,18 @@ pub fn splat_projected(
     if camera.width_px == 0 || camera.height_px == 0 {
         return Err(Error::InvalidInput(format!("camera is {}x{} px", camera.width_px, camera.height_px)));
     }
+    Ok(())
+}
+
+/// Splat already-projected points (the `project_points` output for this camera) into a depth map;
+/// `gpu` = Some runs the WGSL kernel, None the CPU twin. Both give identical maps for identical input.
+pub fn splat_projected(
+    gpu: Option<(&GpuContext, &SplatDepthPipeline)>,
+    camera: &Camera,
+    projected: &[ProjectedPoint],
+    splat_radius_px: u32,
+) -> Result<DepthMap> {
+    check_splat_inputs(camera, splat_radius_px)?;
     let params = splat_params(camera, splat_radius_px);
     let bits = match gpu {
         Some((ctx, pipeline)) => pipeline.dispatch(ctx, &params, projected)?,
@@ -337,9 +343,17 @@ fn frustum_planes(camera: &Camera) -> Option<Vec<DVec3>> {
 /// O(points + pixels * r): nearest depth per centre pixel (padded by r so clipping matches), then a
 /// separable (2r+1) min filter. The minimum is order-independent: deterministic for any threads.
 pub fn splat_projected_cpu(camera: &Camera, projected: &[ProjectedPoint], splat_radius_px: u32) -> Result<DepthMap> {
-    if splat_radius_px > MAX_SPLAT_RADIUS_PX || camera.width_px == 0 || camera.height_px == 0 {
-        return splat_projected(None, camera, projected, splat_radius_px);
-    }
+    let bits = splat_projected_cpu_bits(camera, projected, splat_radius_px)?;
+    Ok(DepthMap::from_depth_bits(camera.width_px, camera.height_px, &bits))
+}
+
+/// [`splat_projected_cpu`]'s map as the kernel's depth bits ([`EMPTY_DEPTH_BITS`] = no point).
+pub fn splat_projected_cpu_bits(
+    camera: &Camera,
+    projected: &[ProjectedPoint],
+    splat_radius_px: u32,
+) -> Result<Vec<u32>> {
+    check_splat_inputs(camera, splat_radius_px)?;
     let (w, h, r) = (camera.width_px as usize, camera.height_px as usize, splat_radius_px as usize);
     let (pw, ph) = (w + 2 * r, h + 2 * r);
     let centres: Vec<AtomicU32> = (0..pw * ph).map(|_| AtomicU32::new(EMPTY_DEPTH_BITS)).collect();
@@ -366,5 +380,5 @@ pub fn splat_projected_cpu(camera: &Camera, projected: &[ProjectedPoint], splat_
             *o = (y..=y + 2 * r).map(|py| rows[py * w + x]).min().unwrap_or(EMPTY_DEPTH_BITS);
         }
     });
-    Ok(DepthMap::from_depth_bits(camera.width_px, camera.height_px, &bits))
+    Ok(bits)
 }

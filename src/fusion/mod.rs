@@ -11,3 +11,4 @@ pub mod intersect;
 pub mod projection;
 pub mod qc;
 pub mod sensors;
+pub mod visibility;

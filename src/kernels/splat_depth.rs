@@ -78,6 +78,19 @@ impl SplatDepthPipeline {
     /// Splat `projected` into a `width_px * height_px` map (row-major) and return its depth bits;
     /// [`EMPTY_DEPTH_BITS`] where no point landed. The map stays on the device across chunks.
     pub fn dispatch(&self, ctx: &GpuContext, params: &SplatParams, projected: &[ProjectedPoint]) -> Result<Vec<u32>> {
+        let map = self.splat_to_buffer(ctx, params, projected)?;
+        let bytes = read_buffer(&ctx.device, &ctx.queue, &map, map.size())?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+
+    /// [`Self::dispatch`] without the readback: the map stays on the device for the next kernel
+    /// (`visibility_sample` reads it as plain u32 depth bits).
+    pub fn splat_to_buffer(
+        &self,
+        ctx: &GpuContext,
+        params: &SplatParams,
+        projected: &[ProjectedPoint],
+    ) -> Result<wgpu::Buffer> {
         let pixels = u64::from(params.width_px) * u64::from(params.height_px);
         let map_bytes = pixels * BYTES_PER_PIXEL;
         if pixels == 0 || map_bytes > self.max_binding_bytes {
@@ -123,7 +136,6 @@ impl SplatDepthPipeline {
             }
             ctx.queue.submit([encoder.finish()]);
         }
-        let bytes = read_buffer(device, &ctx.queue, &depth, map_bytes)?;
-        Ok(bytemuck::pod_collect_to_vec(&bytes))
+        Ok(depth)
     }
 }

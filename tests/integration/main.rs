@@ -8,6 +8,7 @@ mod camera_opencv;
 mod colorize;
 mod colorize_backends;
 mod colorize_cli;
+mod colorize_gpu_vs_cpu;
 mod demo_cli;
 mod depth_map_backends;
 mod gpu_context;

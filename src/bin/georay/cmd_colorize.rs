@@ -22,7 +22,7 @@ pub struct Args {
     /// Which image gives a point its colour.
     #[arg(long, value_enum, default_value = "nearest-distance")]
     policy: ColorPolicy,
-    /// Kernel backend for projection and depth splatting.
+    /// Kernel backend for projection, depth splatting and visibility sampling.
     #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
     /// Points per streamed chunk (memory is bounded by about three chunks plus the images in use).
