@@ -37,7 +37,8 @@ fn sample_one(params: &VisibilityParams, p: &ProjectedPoint, depth_bits: &[u32],
         return none(STATUS_NOT_IN_IMAGE);
     }
     let (w, h) = (i64::from(params.width_px), i64::from(params.height_px));
-    // Nearest pixel centre (OpenCV: centres at integers), exact in f64.
+    // Nearest pixel centre (OpenCV: centres at integers), exact in f64. The kernel's f32
+    // floor(u + 0.5) equals it for every f32 u but one, 0.5 - 2^-25, where u + 0.5 rounds to 1.
     let (nx, ny) = ((u + 0.5).floor() as i64, (v + 0.5).floor() as i64);
     if !((0..w).contains(&nx) && (0..h).contains(&ny)) {
         return none(STATUS_NOT_IN_IMAGE);
