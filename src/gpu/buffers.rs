@@ -32,6 +32,12 @@ pub fn read_buffer(
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
     encoder.copy_buffer_to_buffer(source, 0, &staging, 0, size_bytes);
     queue.submit([encoder.finish()]);
+    read_mapped(device, &staging)
+}
+
+/// Map a `MAP_READ` buffer whose copy has been submitted, wait, return its bytes and unmap it (so a
+/// resident staging buffer can be reused by the next submission).
+pub fn read_mapped(device: &wgpu::Device, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
     let (sender, receiver) = std::sync::mpsc::channel();
     staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
         let _ = sender.send(r);

@@ -4,6 +4,6 @@ mod buffers;
 mod context;
 mod shaders;
 
-pub use buffers::{read_buffer, storage_buffer_with_sentinel, SENTINEL_BYTE};
+pub use buffers::{read_buffer, read_mapped, storage_buffer_with_sentinel, SENTINEL_BYTE};
 pub use context::{AdapterSummary, GpuContext};
 pub use shaders::{shader_source, SHADERS};

@@ -2,7 +2,9 @@
 
 /// (kernel name = file stem = entry point, WGSL source).
 pub const SHADERS: &[(&str, &str)] = &[
-    ("nn_voxel_hash", include_str!("../../shaders/nn_voxel_hash.wgsl")),
+    ("icp_reduce", crate::kernels::icp_reduce::WGSL),
+    ("icp_reduce_partials", crate::kernels::icp_reduce_partials::WGSL),
+    ("nn_voxel_hash", crate::kernels::nn_voxel_hash::WGSL),
     ("project_points", include_str!("../../shaders/project_points.wgsl")),
     ("splat_depth", include_str!("../../shaders/splat_depth.wgsl")),
 ];

@@ -1,5 +1,7 @@
 //! One module per WGSL entry point: a pipeline struct with `new(&GpuContext)` and `dispatch`.
 
+pub mod icp_reduce;
+pub mod icp_reduce_partials;
 pub mod nn_voxel_hash;
 pub mod project_points;
 pub mod splat_depth;

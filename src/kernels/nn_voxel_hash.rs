@@ -7,7 +7,13 @@ use crate::cpu::nn_voxel_hash::NnVoxelHashTables;
 use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
 use crate::{Error, Result};
 
-/// Uniform parameters. Keep in sync with shaders/nn_voxel_hash.wgsl (NnParams).
+/// The kernel's WGSL: the shared voxel-hash search, then `nn_voxel_hash.wgsl`.
+pub const WGSL: &str = concat!(
+    include_str!("../../shaders/shared/voxel_hash_search.wgsl"),
+    include_str!("../../shaders/nn_voxel_hash.wgsl")
+);
+
+/// Uniform parameters. Keep in sync with shaders/shared/voxel_hash_search.wgsl (NnParams).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct NnParams {
@@ -22,7 +28,7 @@ pub struct NnParams {
 }
 const _: () = assert!(std::mem::size_of::<NnParams>() == 16);
 
-/// One hash slot. Keep in sync with shaders/nn_voxel_hash.wgsl (NnSlot); `count == 0` = empty.
+/// One hash slot. Keep in sync with shaders/shared/voxel_hash_search.wgsl (NnSlot); `count == 0` = empty.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
 pub struct NnSlot {
@@ -47,7 +53,7 @@ pub struct NnHit {
 }
 const _: () = assert!(std::mem::size_of::<NnHit>() == 8);
 
-/// The distance written with "no neighbour" (the WGSL literal 3.4e38).
+/// The distance written with "no neighbour" (NO_NEIGHBOUR_DISTANCE_SQ_M2 in voxel_hash_search.wgsl).
 pub const NO_NEIGHBOUR_DISTANCE_SQ_M2: f32 = 3.4e38;
 
 const WORKGROUP_SIZE: u32 = 256;
@@ -90,6 +96,12 @@ impl NnVoxelHashTarget {
         let indices = make("nn_voxel_hash indices", bytemuck::cast_slice(&tables.indices));
         let uploaded_bytes = slot_bytes + points_bytes + tables.indices.len() as u64 * 4;
         Ok(Self { params: tables.params, slots, points, indices, uploaded_bytes })
+    }
+
+    /// Grid parameters (`query_count` 0) and the resident `(slots, points, indices)` buffers, for
+    /// kernels that include `shared/voxel_hash_search.wgsl` (icp_reduce).
+    pub(crate) fn resident(&self) -> (NnParams, [&wgpu::Buffer; 3]) {
+        (self.params, [&self.slots, &self.points, &self.indices])
     }
 }
 

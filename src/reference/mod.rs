@@ -1,5 +1,6 @@
 //! Independent f64 oracles used by tests to check the kernels and their CPU twins.
 
+pub mod icp_reduce;
 pub mod nearest;
 pub mod project_points;
 pub mod splat_depth;

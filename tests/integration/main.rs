@@ -11,6 +11,7 @@ mod colorize_cli;
 mod demo_cli;
 mod depth_map_backends;
 mod gpu_context;
+mod icp_reduce_backends;
 mod inspect_cli;
 mod io_bad_input;
 mod io_formats;
