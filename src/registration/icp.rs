@@ -32,9 +32,10 @@ pub struct IcpConfig {
     pub method: IcpMethod,
     /// Iteration limit.
     pub max_iterations: usize,
-    /// Converged when the step moves the source centroid less than this, metres...
+    /// Converged when the step moves the source centroid less than this, metres (the GPU path uses at
+    /// least the f32 resolution of its resident clouds, see `registration::gpu_icp`)...
     pub convergence_translation_m: f64,
-    /// ...and rotates less than this, radians.
+    /// ...and rotates less than this, radians (likewise).
     pub convergence_rotation_rad: f64,
     /// Huber kernel threshold on the residual, metres; None = plain least squares.
     pub huber_delta_m: Option<f64>,
@@ -98,6 +99,11 @@ impl IcpTarget {
         &self.grid
     }
 
+    /// The normals by point index (None = not usable).
+    pub(crate) fn normals(&self) -> &[Option<DVec3>] {
+        &self.normals
+    }
+
     /// Fraction of points with a valid normal.
     pub fn valid_normal_fraction(&self) -> f64 {
         self.normals.iter().filter(|n| n.is_some()).count() as f64 / self.points_m.len() as f64
@@ -114,7 +120,7 @@ fn huber_weight(residual_m: f64, delta_m: Option<f64>) -> f64 {
 
 /// What [`gather`] accumulates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Accumulate {
+pub(crate) enum Accumulate {
     /// Point-to-plane normal equations.
     Plane,
     /// Horn's sums only (a point-to-point iteration).
@@ -220,6 +226,31 @@ fn gather(
     Ok(total)
 }
 
+/// Where an iteration's correspondences and sums come from: [`CpuSums`] or the GPU-resident
+/// `icp_reduce` (`registration::gpu_icp`). `anchor_m` is always `pose * centroid(source)`.
+pub(crate) trait IterationSums {
+    fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums>;
+
+    /// The smallest step `(metres, radians)` the sums resolve; convergence thresholds below it are
+    /// raised to it (0 for f64 sums).
+    fn resolution(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}
+
+/// [`gather`] on the CPU with any nearest-neighbour backend.
+pub(crate) struct CpuSums<'a> {
+    pub source_m: &'a [DVec3],
+    pub target: &'a IcpTarget,
+    pub nn: &'a dyn NearestNeighbours,
+}
+
+impl IterationSums for CpuSums<'_> {
+    fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums> {
+        gather(self.source_m, self.target, self.nn, pose, anchor_m, mode, huber_delta_m)
+    }
+}
+
 /// The step `delta` (applied as `delta * pose`) from the sums, both metrics.
 fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
     let (rotation, translation_about_anchor) = if plane {
@@ -262,8 +293,9 @@ pub fn icp_with(
     target_from_source_init: Pose,
     config: &IcpConfig,
 ) -> Result<RegistrationResult> {
-    let descent = descend(source_m, target, nn, target_from_source_init, config)?;
-    summarise(source_m, target, nn, &descent, config)
+    let backend = CpuSums { source_m, target, nn };
+    let descent = descend(source_m, target, &backend, target_from_source_init, config)?;
+    summarise(source_m, &backend, &descent, config)
 }
 
 /// The iterations of one ICP run, before the final fitness / degeneracy pass.
@@ -279,7 +311,7 @@ pub(crate) struct Descent {
 pub(crate) fn descend(
     source_m: &[DVec3],
     target: &IcpTarget,
-    nn: &dyn NearestNeighbours,
+    backend: &dyn IterationSums,
     target_from_source_init: Pose,
     config: &IcpConfig,
 ) -> Result<Descent> {
@@ -301,12 +333,15 @@ pub(crate) fn descend(
     let plane = method == IcpMethod::PointToPlane;
     let mode = if plane { Accumulate::Plane } else { Accumulate::Horn };
     let centroid_m = centroid(source_m);
+    let (resolution_m, resolution_rad) = backend.resolution();
+    let converged_m = config.convergence_translation_m.max(resolution_m);
+    let converged_rad = config.convergence_rotation_rad.max(resolution_rad);
     let mut pose = target_from_source_init;
     let mut converged = false;
     let mut iterations = 0;
     while iterations < config.max_iterations {
         let anchor_m = pose.transform_point(centroid_m);
-        let sums = gather(source_m, target, nn, &pose, anchor_m, mode, config.huber_delta_m)?;
+        let sums = backend.sums(&pose, anchor_m, mode, config.huber_delta_m)?;
         if sums.count < config.min_correspondences.max(3) {
             return Err(Error::Degenerate(format!(
                 "{} correspondences within {} m (need {}) at iteration {iterations}",
@@ -323,9 +358,8 @@ pub(crate) fn descend(
         pose = next;
         iterations += 1;
         let moved_m = (delta.transform_point(anchor_m) - anchor_m).length();
-        if moved_m < config.convergence_translation_m
-            && delta.rotation.angle_between(DQuat::IDENTITY) < config.convergence_rotation_rad
-        {
+        tracing::trace!(iterations, moved_m, correspondences = sums.count, "ICP step");
+        if moved_m < converged_m && delta.rotation.angle_between(DQuat::IDENTITY) < converged_rad {
             converged = true;
             break;
         }
@@ -333,22 +367,21 @@ pub(crate) fn descend(
     Ok(Descent { target_from_source: pose, iterations, converged, method })
 }
 
-fn centroid(points_m: &[DVec3]) -> DVec3 {
+pub(crate) fn centroid(points_m: &[DVec3]) -> DVec3 {
     points_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / points_m.len() as f64
 }
 
 /// Fitness, RMSE and degeneracy at the pose `descent` ended on.
 pub(crate) fn summarise(
     source_m: &[DVec3],
-    target: &IcpTarget,
-    nn: &dyn NearestNeighbours,
+    backend: &dyn IterationSums,
     descent: &Descent,
     config: &IcpConfig,
 ) -> Result<RegistrationResult> {
     let pose = descent.target_from_source;
     let anchor_m = pose.transform_point(centroid(source_m));
     let mode = if descent.method == IcpMethod::PointToPlane { Accumulate::Plane } else { Accumulate::HornAndJtj };
-    let last = gather(source_m, target, nn, &pose, anchor_m, mode, None)?;
+    let last = backend.sums(&pose, anchor_m, mode, None)?;
     let (values, _) = symmetric_eigen(&last.jtj());
     let degenerate = values[0].is_nan() || values[0] <= config.degenerate_eigen_ratio * values[5].max(0.0);
     Ok(RegistrationResult {

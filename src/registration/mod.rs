@@ -1,6 +1,7 @@
 //! Scan registration: voxel grid, outlier removal, normals, voxel-hash nearest neighbours and
 //! multi-scale ICP (kept KISS-ICP sized).
 
+pub mod gpu_icp;
 pub mod gpu_nn;
 pub mod icp;
 pub mod linalg;

@@ -5,15 +5,15 @@ use std::time::Instant;
 use glam::DVec3;
 use serde::Serialize;
 
-use super::gpu_nn::GpuVoxelHash;
-use super::icp::{descend, summarise, IcpConfig, IcpTarget};
+use super::gpu_icp::GpuIcpStage;
+use super::icp::{descend, summarise, CpuSums, IcpConfig, IcpTarget, IterationSums};
 use super::normals::{estimate_normals, NormalConfig};
 use super::outliers::{remove_outliers_with_normals, remove_statistical_outliers, OutlierConfig};
 use super::voxel::voxel_downsample;
-use super::voxel_hash::NearestNeighbours;
 use super::{IcpMethod, RegistrationResult};
 use crate::geometry::Pose;
 use crate::gpu::GpuContext;
+use crate::kernels::icp_reduce::IcpReducePipeline;
 use crate::{Error, Result};
 
 /// Options of [`register`].
@@ -104,7 +104,8 @@ pub fn register(
     register_on(source_m, target_m, target_from_source_init, config, None)
 }
 
-/// [`register`] with the nearest neighbours on `gpu` when given (target tables resident per stage).
+/// [`register`] with the ICP iterations on `gpu` when given (both clouds resident per stage, the
+/// normal-equation sums reduced on the device).
 pub fn register_on(
     source_m: &[DVec3],
     target_m: &[DVec3],
@@ -126,7 +127,7 @@ fn seconds_since(start: &mut Instant) -> f64 {
 struct Stage<'a> {
     source_m: Vec<DVec3>,
     target: IcpTarget,
-    gpu_nn: Option<GpuVoxelHash<'a>>,
+    gpu_icp: Option<GpuIcpStage<'a>>,
 }
 
 /// [`register_on`], also reporting where the time went.
@@ -149,6 +150,7 @@ pub fn register_timed(
     }
     let started = Instant::now();
     let mut clock = started;
+    let pipeline = gpu.map(IcpReducePipeline::new).transpose()?;
     // The finest clouds are cut (and cleaned of outliers) once. Coarser stages downsample the raw clouds
     // again: downsampling the finest centroids instead made the 2.5x stage cycle without converging.
     let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
@@ -204,12 +206,12 @@ pub fn register_timed(
         };
         let normals_s = seconds_since(&mut clock);
         let indexed = IcpTarget::new(target, normals, config.correspondence_per_voxel * voxel_m)?;
-        let gpu_nn = match gpu {
-            Some(ctx) => Some(GpuVoxelHash::new(ctx, indexed.points_m(), indexed.max_correspondence_m())?),
-            None => None,
+        let gpu_icp = match (gpu, &pipeline) {
+            (Some(ctx), Some(p)) => Some(GpuIcpStage::new(ctx, p, &source, &indexed)?),
+            _ => None,
         };
         let index_s = seconds_since(&mut clock);
-        stages.push(Stage { source_m: source, target: indexed, gpu_nn });
+        stages.push(Stage { source_m: source, target: indexed, gpu_icp });
         stage_timings.push(StageTimings { voxel_m, downsample_s, normals_s, index_s, icp_s: 0.0, iterations: 0 });
     }
     let preprocess_s = started.elapsed().as_secs_f64();
@@ -219,9 +221,10 @@ pub fn register_timed(
     let last_stage = stages.len() - 1;
     let mut result = None;
     for (k, stage) in stages.iter().enumerate() {
-        let nn: &dyn NearestNeighbours = match &stage.gpu_nn {
+        let cpu = CpuSums { source_m: &stage.source_m, target: &stage.target, nn: stage.target.grid() };
+        let backend: &dyn IterationSums = match &stage.gpu_icp {
             Some(g) => g,
-            None => stage.target.grid(),
+            None => &cpu,
         };
         let stage_config = if k == last_stage {
             config.icp
@@ -232,11 +235,11 @@ pub fn register_timed(
                 ..config.icp
             }
         };
-        let descent = descend(&stage.source_m, &stage.target, nn, pose, &stage_config)?;
+        let descent = descend(&stage.source_m, &stage.target, backend, pose, &stage_config)?;
         pose = descent.target_from_source;
         total_iterations += descent.iterations;
         if k == last_stage {
-            result = Some(summarise(&stage.source_m, &stage.target, nn, &descent, &stage_config)?);
+            result = Some(summarise(&stage.source_m, backend, &descent, &stage_config)?);
         }
         let timing = &mut stage_timings[k];
         timing.icp_s = seconds_since(&mut clock);

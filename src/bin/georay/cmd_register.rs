@@ -39,7 +39,7 @@ pub struct Args {
     /// Huber kernel threshold on the ICP residual, metres (robust to outliers); off if absent.
     #[arg(long)]
     huber_m: Option<f64>,
-    /// Where the nearest-neighbour queries run.
+    /// Where the ICP iterations run (neighbours and normal-equation sums; the GPU keeps both clouds resident).
     #[arg(long, value_enum, default_value = "auto")]
     backend: georay::Backend,
     /// Print a JSON object instead of text.

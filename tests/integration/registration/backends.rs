@@ -90,8 +90,8 @@ fn nn_voxel_hash_gpu_matches_cpu_twin_and_f64_grid_at_utm_coordinates() {
     }
 }
 
-/// GPU (f32 voxel hash) vs CPU (f64 voxel hash) registration: only radius-boundary correspondences
-/// may differ, which moves the optimum by far less than these.
+/// GPU (`gpu_icp`: resident f32 voxel hash, f32 sums reduced on the device) vs CPU (f64) registration:
+/// radius-boundary correspondences and f32 rounding of the sums move the optimum by far less than these.
 const GPU_VS_CPU_TRANSLATION_TOL_M: f64 = 1e-4;
 const GPU_VS_CPU_ROTATION_TOL_DEG: f64 = 1e-3;
 

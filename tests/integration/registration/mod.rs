@@ -14,6 +14,7 @@ use crate::common::shared_data;
 
 mod backends;
 mod cli;
+mod gpu_icp;
 
 /// Synthetic recovery bounds (the 1e-4 m / 1e-3 deg).
 const SYNTHETIC_TRANSLATION_TOL_M: f64 = 1e-4;
