@@ -2,6 +2,7 @@
 
 mod backproject;
 mod project_points;
+mod register;
 mod render;
 
 use criterion::{criterion_group, criterion_main};
@@ -9,6 +10,6 @@ use criterion::{criterion_group, criterion_main};
 criterion_group! {
     name = benches;
     config = criterion::Criterion::default().sample_size(10).warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(4));
-    targets = project_points::bench, render::bench, backproject::bench
+    targets = project_points::bench, render::bench, backproject::bench, register::bench
 }
 criterion_main!(benches);
