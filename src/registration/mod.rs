@@ -2,6 +2,7 @@
 //! multi-scale ICP (kept KISS-ICP sized).
 
 pub mod eigen3;
+pub mod gpu_icp;
 pub mod gpu_nn;
 pub mod icp;
 pub mod linalg;

@@ -13,6 +13,7 @@ mod colorize_gpu_vs_cpu;
 mod demo_cli;
 mod depth_map_backends;
 mod gpu_context;
+mod icp_reduce_backends;
 mod inspect_cli;
 mod io_bad_input;
 mod io_formats;

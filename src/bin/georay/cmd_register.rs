@@ -44,7 +44,7 @@ pub struct Args {
     /// 8 nearest neighbours exceeds the cloud's mean by this many standard deviations; 0 = off.
     #[arg(long, default_value_t = 3.0)]
     outlier_std: f64,
-    /// Where the nearest-neighbour queries run.
+    /// Where the ICP iterations run (neighbours and normal-equation sums; the GPU keeps both clouds resident).
     #[arg(long, value_enum, default_value = "auto")]
     backend: georay::Backend,
     /// Print a JSON object instead of text.
