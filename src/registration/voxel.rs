@@ -28,14 +28,18 @@ pub fn voxel_downsample(points_m: &[DVec3], voxel_m: f64) -> Result<Vec<DVec3>> 
     // so the packed order is the (ix, iy, iz) order) when every offset fits: a cheaper hash key.
     let Some(&first) = points_m.first() else { return Ok(Vec::new()) };
     let origin = voxel_key(first, voxel_m);
-    let offsets = |p: DVec3| {
-        let k = voxel_key(p, voxel_m);
-        [k[0].wrapping_sub(origin[0]), k[1].wrapping_sub(origin[1]), k[2].wrapping_sub(origin[2])]
-    };
-    let fits = points_m.iter().all(|&p| offsets(p).iter().all(|o| o.unsigned_abs() < PACK_BIAS as u64));
+    // floor(x / v) is monotonic, so the keys of the bounding box corners bound every key.
+    let (lo, hi) = points_m.iter().fold((first, first), |(a, b), &p| (a.min(p), b.max(p)));
+    let (key_lo, key_hi) = (voxel_key(lo, voxel_m), voxel_key(hi, voxel_m));
+    let fits = (0..3).all(|a| {
+        let reach =
+            key_lo[a].saturating_sub(origin[a]).unsigned_abs().max(key_hi[a].saturating_sub(origin[a]).unsigned_abs());
+        reach < PACK_BIAS as u64
+    });
     if fits {
         let pack = |p: DVec3| {
-            let o = offsets(p).map(|o| (o + PACK_BIAS) as u64);
+            let k = voxel_key(p, voxel_m);
+            let o = [0, 1, 2].map(|a| (k[a] - origin[a] + PACK_BIAS) as u64);
             o[0] << (2 * PACK_BITS) | o[1] << PACK_BITS | o[2]
         };
         Ok(centroids_by_key(points_m, pack))
