@@ -1,4 +1,4 @@
-//! Buffer helpers: sentinel-filled storage outputs and blocking readback.
+//! Buffer helpers: uniforms and inputs from host data, sentinel-filled storage outputs, blocking readback.
 
 use wgpu::util::DeviceExt;
 
@@ -6,6 +6,24 @@ use crate::{Error, Result};
 
 /// Byte every output buffer is pre-filled with, so "not written" (u32::MAX, f32 NaN) differs from 0.
 pub const SENTINEL_BYTE: u8 = 0xFF;
+
+/// A uniform buffer holding `value`.
+pub fn uniform_buffer<T: bytemuck::Pod>(device: &wgpu::Device, label: &str, value: &T) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::bytes_of(value),
+        usage: wgpu::BufferUsages::UNIFORM,
+    })
+}
+
+/// A read-only (kernel input) storage buffer holding `values`.
+pub fn storage_buffer_from<T: bytemuck::Pod>(device: &wgpu::Device, label: &str, values: &[T]) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(values),
+        usage: wgpu::BufferUsages::STORAGE,
+    })
+}
 
 /// A storage buffer of `size_bytes` filled with [`SENTINEL_BYTE`], usable as a copy source.
 pub fn storage_buffer_with_sentinel(device: &wgpu::Device, label: &str, size_bytes: u64) -> wgpu::Buffer {

@@ -105,4 +105,13 @@ impl GpuContext {
     pub fn max_binding_bytes(&self) -> u64 {
         self.adapter.max_storage_buffer_binding_size.min(self.adapter.max_buffer_size)
     }
+
+    /// Items per one-dimensional dispatch of `workgroup_size`-wide workgroups whose largest
+    /// per-item binding takes `bytes_per_item`: under the binding and workgroup-count limits, and
+    /// at most 2^22 (so one dispatch stays short).
+    pub fn max_items_per_dispatch(&self, bytes_per_item: u64, workgroup_size: u32) -> usize {
+        let by_binding = self.max_binding_bytes() / bytes_per_item;
+        let by_groups = u64::from(self.adapter.max_compute_workgroups_per_dimension) * u64::from(workgroup_size);
+        by_binding.min(by_groups).min(1 << 22) as usize
+    }
 }

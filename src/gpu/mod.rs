@@ -1,9 +1,13 @@
-//! The one place a wgpu device is made (GpuContext), the shader table and buffer helpers.
+//! The one place a wgpu device is made (GpuContext), the shader table, kernel and buffer helpers.
 
 mod buffers;
 mod context;
+mod pipeline;
 mod shaders;
 
-pub use buffers::{read_buffer, read_mapped, storage_buffer_with_sentinel, SENTINEL_BYTE};
+pub use buffers::{
+    read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, SENTINEL_BYTE,
+};
 pub use context::{AdapterSummary, GpuContext};
+pub use pipeline::ComputeKernel;
 pub use shaders::{shader_source, SHADERS};

@@ -3,11 +3,13 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DMat3, DQuat, DVec3};
-use wgpu::util::DeviceExt;
 
 use super::icp_reduce_partials::IcpReducePartialsPipeline;
 use super::nn_voxel_hash::{NnParams, NnVoxelHashTarget};
-use crate::gpu::{read_buffer, read_mapped, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::gpu::{
+    read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel,
+    GpuContext,
+};
 use crate::{Error, Result};
 
 /// The kernel's WGSL: the shared voxel-hash search and sums tree, then `icp_reduce.wgsl`.
@@ -212,11 +214,7 @@ impl IcpReduceResident {
             )));
         }
         let device = &ctx.device;
-        let normals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("icp_reduce normals"),
-            contents: bytemuck::cast_slice(normals_sorted),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let normals = storage_buffer_from(device, "icp_reduce normals", normals_sorted);
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("icp_reduce params"),
             size: std::mem::size_of::<IcpParams>() as u64,
@@ -226,35 +224,18 @@ impl IcpReduceResident {
         let partials = storage_buffer_with_sentinel(device, "icp_reduce partials", partials_bytes);
         let mut chunks = Vec::new();
         for (k, chunk) in source_local.chunks(chunk_points).enumerate() {
-            let source = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("icp_reduce source"),
-                contents: bytemuck::cast_slice(chunk),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
+            let source = storage_buffer_from(device, "icp_reduce source", chunk);
             let place = IcpChunk {
                 point_count: chunk.len() as u32,
                 first_block: (k * chunk_points / SUMS_LANES) as u32,
                 pad: [0; 2],
             };
-            let place_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("icp_reduce chunk"),
-                contents: bytemuck::bytes_of(&place),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
+            let place_uniform = uniform_buffer(device, "icp_reduce chunk", &place);
             let correspondences =
                 storage_buffer_with_sentinel(device, "icp_reduce correspondences", chunk.len() as u64 * 4);
-            let buffers = [&params, slots, points, indices, &normals, &place_uniform, &source, &partials];
-            let mut entries: Vec<wgpu::BindGroupEntry> = buffers
-                .iter()
-                .enumerate()
-                .map(|(binding, b)| wgpu::BindGroupEntry { binding: binding as u32, resource: b.as_entire_binding() })
-                .collect();
-            entries.push(wgpu::BindGroupEntry { binding: 8, resource: correspondences.as_entire_binding() });
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("icp_reduce"),
-                layout: &pipeline.layout,
-                entries: &entries,
-            });
+            let buffers =
+                [&params, slots, points, indices, &normals, &place_uniform, &source, &partials, &correspondences];
+            let bind_group = pipeline.kernel.bind(ctx, &buffers);
             let block_count = chunk.len().div_ceil(SUMS_LANES) as u32;
             chunks.push(SourceChunk { bind_group, correspondences, point_count: place.point_count, block_count });
         }
@@ -295,8 +276,7 @@ impl IcpReduceResident {
 
 /// The compiled `icp_reduce` and `icp_reduce_partials` pipelines, reusable for any resident cloud.
 pub struct IcpReducePipeline {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    kernel: ComputeKernel,
     partials: IcpReducePartialsPipeline,
     max_points_per_chunk: usize,
 }
@@ -304,25 +284,12 @@ pub struct IcpReducePipeline {
 impl IcpReducePipeline {
     /// Compile both kernels on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let source = shader_source("icp_reduce").ok_or_else(|| Error::Gpu("icp_reduce.wgsl missing".into()))?;
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("icp_reduce"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("icp_reduce"),
-            layout: None,
-            module: &module,
-            entry_point: Some("icp_reduce"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let layout = pipeline.get_bind_group_layout(0);
+        let kernel = ComputeKernel::new(ctx, "icp_reduce")?;
         let by_binding = ctx.max_binding_bytes() / 16;
         let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * SUMS_LANES as u64;
         let max_points_per_chunk = (by_binding.min(by_groups) as usize / SUMS_LANES) * SUMS_LANES;
         let partials = IcpReducePartialsPipeline::new(ctx)?;
-        Ok(Self { pipeline, layout, partials, max_points_per_chunk })
+        Ok(Self { kernel, partials, max_points_per_chunk })
     }
 
     /// One iteration: write `params`, run every chunk's blocks and the partials pass in one command
@@ -337,7 +304,7 @@ impl IcpReducePipeline {
         {
             let mut pass = encoder
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("icp_reduce"), timestamp_writes: None });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(&self.kernel.pipeline);
             for c in &resident.chunks {
                 pass.set_bind_group(0, &c.bind_group, &[]);
                 pass.dispatch_workgroups(c.block_count, 1, 1);

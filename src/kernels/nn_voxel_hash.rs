@@ -1,10 +1,11 @@
 //! `nn_voxel_hash` pipeline: radius-bounded nearest neighbours on the GPU, target tables resident.
 
 use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
 use crate::cpu::nn_voxel_hash::NnVoxelHashTables;
-use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::gpu::{
+    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+};
 use crate::{Error, Result};
 
 /// The kernel's WGSL: the shared voxel-hash search, then `nn_voxel_hash.wgsl`.
@@ -84,16 +85,9 @@ impl NnVoxelHashTarget {
                 "nn_voxel_hash: target tables of {points_bytes} + {slot_bytes} bytes exceed the {limit}-byte binding"
             )));
         }
-        let make = |label: &str, contents: &[u8]| {
-            ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage: wgpu::BufferUsages::STORAGE,
-            })
-        };
-        let slots = make("nn_voxel_hash slots", bytemuck::cast_slice(&tables.slots));
-        let points = make("nn_voxel_hash points", bytemuck::cast_slice(&tables.points_local));
-        let indices = make("nn_voxel_hash indices", bytemuck::cast_slice(&tables.indices));
+        let slots = storage_buffer_from(&ctx.device, "nn_voxel_hash slots", &tables.slots);
+        let points = storage_buffer_from(&ctx.device, "nn_voxel_hash points", &tables.points_local);
+        let indices = storage_buffer_from(&ctx.device, "nn_voxel_hash indices", &tables.indices);
         let uploaded_bytes = slot_bytes + points_bytes + tables.indices.len() as u64 * 4;
         Ok(Self { params: tables.params, slots, points, indices, uploaded_bytes })
     }
@@ -107,32 +101,16 @@ impl NnVoxelHashTarget {
 
 /// The compiled pipeline; reusable for any number of targets and dispatches.
 pub struct NnVoxelHashPipeline {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    kernel: ComputeKernel,
     max_queries_per_dispatch: usize,
 }
 
 impl NnVoxelHashPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let source = shader_source("nn_voxel_hash").ok_or_else(|| Error::Gpu("nn_voxel_hash.wgsl missing".into()))?;
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("nn_voxel_hash"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("nn_voxel_hash"),
-            layout: None,
-            module: &module,
-            entry_point: Some("nn_voxel_hash"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let layout = pipeline.get_bind_group_layout(0);
-        let by_binding = ctx.max_binding_bytes() / QUERY_BYTES;
-        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
-        let max_queries_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
-        Ok(Self { pipeline, layout, max_queries_per_dispatch })
+        let kernel = ComputeKernel::new(ctx, "nn_voxel_hash")?;
+        let max_queries_per_dispatch = ctx.max_items_per_dispatch(QUERY_BYTES, WORKGROUP_SIZE);
+        Ok(Self { kernel, max_queries_per_dispatch })
     }
 
     /// One hit per query (local f32 with w = 1, see `cpu::nn_voxel_hash::local_query`), in order.
@@ -152,42 +130,13 @@ impl NnVoxelHashPipeline {
     fn dispatch_chunk(&self, ctx: &GpuContext, target: &NnVoxelHashTarget, chunk: &[[f32; 4]]) -> Result<Vec<NnHit>> {
         let device = &ctx.device;
         let params = NnParams { query_count: chunk.len() as u32, ..target.params };
-        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("nn_voxel_hash params"),
-            contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let queries = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("nn_voxel_hash queries"),
-            contents: bytemuck::cast_slice(chunk),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let uniform = uniform_buffer(device, "nn_voxel_hash params", &params);
+        let queries = storage_buffer_from(device, "nn_voxel_hash queries", chunk);
         let output_bytes = chunk.len() as u64 * HIT_BYTES;
         let output = storage_buffer_with_sentinel(device, "nn_voxel_hash hits", output_bytes);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("nn_voxel_hash"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: target.slots.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: target.points.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: target.indices.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: queries.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: output.as_entire_binding() },
-            ],
-        });
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("nn_voxel_hash") });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("nn_voxel_hash"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups((chunk.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-        }
-        ctx.queue.submit([encoder.finish()]);
+        let buffers = [&uniform, &target.slots, &target.points, &target.indices, &queries, &output];
+        let bind_group = self.kernel.bind(ctx, &buffers);
+        self.kernel.dispatch(ctx, &bind_group, (chunk.len() as u32).div_ceil(WORKGROUP_SIZE));
         let bytes = read_buffer(device, &ctx.queue, &output, output_bytes)?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }

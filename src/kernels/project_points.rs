@@ -2,7 +2,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::gpu::{
+    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+};
 use crate::{Error, Result};
 
 /// Uniform parameters. Keep in sync with shaders/project_points.wgsl (ProjectParams).
@@ -65,33 +67,17 @@ const OUTPUT_BYTES_PER_POINT: u64 = std::mem::size_of::<ProjectedPoint>() as u64
 
 /// The compiled pipeline; reusable for any number of dispatches.
 pub struct ProjectPointsPipeline {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    kernel: ComputeKernel,
     max_points_per_dispatch: usize,
 }
 
 impl ProjectPointsPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let source = shader_source("project_points").ok_or_else(|| Error::Gpu("project_points.wgsl missing".into()))?;
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("project_points"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("project_points"),
-            layout: None,
-            module: &module,
-            entry_point: Some("project_points"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let layout = pipeline.get_bind_group_layout(0);
-        // Outputs are the largest binding; also stay under the workgroup-count limit.
-        let by_binding = ctx.max_binding_bytes() / OUTPUT_BYTES_PER_POINT;
-        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
-        let max_points_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
-        Ok(Self { pipeline, layout, max_points_per_dispatch })
+        let kernel = ComputeKernel::new(ctx, "project_points")?;
+        // Outputs are the largest binding.
+        let max_points_per_dispatch = ctx.max_items_per_dispatch(OUTPUT_BYTES_PER_POINT, WORKGROUP_SIZE);
+        Ok(Self { kernel, max_points_per_dispatch })
     }
 
     /// Points per dispatch (bounded by the storage binding limit: 128 MiB on lavapipe).
@@ -122,44 +108,16 @@ impl ProjectPointsPipeline {
     }
 
     fn dispatch_chunk(&self, ctx: &GpuContext, params: &ProjectParams, chunk: &[f32]) -> Result<Vec<ProjectedPoint>> {
-        use wgpu::util::DeviceExt;
         let count = chunk.len() / 3;
         let chunk_params = ProjectParams { point_count: count as u32, ..*params };
         let device = &ctx.device;
-        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("project_points params"),
-            contents: bytemuck::bytes_of(&chunk_params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("project_points input"),
-            contents: bytemuck::cast_slice(chunk),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let uniform = uniform_buffer(device, "project_points params", &chunk_params);
+        let input = storage_buffer_from(device, "project_points input", chunk);
         debug_assert_eq!(input.size(), count as u64 * INPUT_BYTES_PER_POINT);
         let output_bytes = count as u64 * OUTPUT_BYTES_PER_POINT;
         let output = storage_buffer_with_sentinel(device, "project_points output", output_bytes);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("project_points"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: input.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: output.as_entire_binding() },
-            ],
-        });
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("project_points") });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("project_points"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups((count as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-        }
-        ctx.queue.submit([encoder.finish()]);
+        let bind_group = self.kernel.bind(ctx, &[&uniform, &input, &output]);
+        self.kernel.dispatch(ctx, &bind_group, (count as u32).div_ceil(WORKGROUP_SIZE));
         let bytes = read_buffer(device, &ctx.queue, &output, output_bytes)?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }

@@ -1,9 +1,10 @@
 //! `splat_depth` pipeline: projected points -> z-buffer of f32 depth bits via u32 atomicMin, chunked.
 
 use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
-use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::gpu::{
+    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+};
 use crate::kernels::project_points::{ProjectPointsPipeline, ProjectedPoint};
 use crate::{Error, Result};
 
@@ -33,9 +34,8 @@ const BYTES_PER_PIXEL: u64 = 4;
 /// The compiled pipeline (with the `project_points` pipeline that feeds it); reusable for any
 /// number of depth maps.
 pub struct SplatDepthPipeline {
-    pipeline: wgpu::ComputePipeline,
+    kernel: ComputeKernel,
     project: ProjectPointsPipeline,
-    layout: wgpu::BindGroupLayout,
     max_points_per_dispatch: usize,
     max_binding_bytes: u64,
 }
@@ -43,26 +43,11 @@ pub struct SplatDepthPipeline {
 impl SplatDepthPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let source = shader_source("splat_depth").ok_or_else(|| Error::Gpu("splat_depth.wgsl missing".into()))?;
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("splat_depth"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("splat_depth"),
-            layout: None,
-            module: &module,
-            entry_point: Some("splat_depth"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let layout = pipeline.get_bind_group_layout(0);
+        let kernel = ComputeKernel::new(ctx, "splat_depth")?;
         let max_binding_bytes = ctx.max_binding_bytes();
-        let by_binding = max_binding_bytes / INPUT_BYTES_PER_POINT;
-        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
-        let max_points_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
+        let max_points_per_dispatch = ctx.max_items_per_dispatch(INPUT_BYTES_PER_POINT, WORKGROUP_SIZE);
         let project = ProjectPointsPipeline::new(ctx)?;
-        Ok(Self { pipeline, project, layout, max_points_per_dispatch, max_binding_bytes })
+        Ok(Self { kernel, project, max_points_per_dispatch, max_binding_bytes })
     }
 
     /// The projection pipeline compiled beside this one, for the points that feed the splat.
@@ -104,37 +89,10 @@ impl SplatDepthPipeline {
         for chunk in projected.chunks(self.max_points_per_dispatch.max(1)) {
             let count = chunk.len() as u32;
             let chunk_params = SplatParams { point_count: count, ..*params };
-            let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("splat_depth params"),
-                contents: bytemuck::bytes_of(&chunk_params),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("splat_depth input"),
-                contents: bytemuck::cast_slice(chunk),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("splat_depth"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: input.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: depth.as_entire_binding() },
-                ],
-            });
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("splat_depth") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("splat_depth"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.dispatch_workgroups(count.div_ceil(WORKGROUP_SIZE), 1, 1);
-            }
-            ctx.queue.submit([encoder.finish()]);
+            let uniform = uniform_buffer(device, "splat_depth params", &chunk_params);
+            let input = storage_buffer_from(device, "splat_depth input", chunk);
+            let bind_group = self.kernel.bind(ctx, &[&uniform, &input, &depth]);
+            self.kernel.dispatch(ctx, &bind_group, count.div_ceil(WORKGROUP_SIZE));
         }
         Ok(depth)
     }

@@ -2,9 +2,10 @@
 //! via 64-bit atomicMin, chunked; only on adapters with SHADER_INT64_ATOMIC_MIN_MAX.
 
 use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
-use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::gpu::{
+    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+};
 use crate::kernels::project_points::ProjectedPoint;
 use crate::{Error, Result};
 
@@ -51,8 +52,7 @@ const BYTES_PER_PIXEL: u64 = 8;
 
 /// The compiled pipeline; reusable for any number of maps.
 pub struct SplatDepthIndexPipeline {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    kernel: ComputeKernel,
     max_points_per_dispatch: usize,
     max_binding_bytes: u64,
 }
@@ -67,30 +67,16 @@ impl SplatDepthIndexPipeline {
                 ctx.adapter.name
             )));
         }
-        let source =
-            shader_source("splat_depth_index").ok_or_else(|| Error::Gpu("splat_depth_index.wgsl missing".into()))?;
+        // The scope catches a rejected shader (and the layout query on the invalid pipeline).
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("splat_depth_index"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("splat_depth_index"),
-            layout: None,
-            module: &module,
-            entry_point: Some("splat_depth_index"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let kernel = ComputeKernel::new(ctx, "splat_depth_index");
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!("splat_depth_index does not compile on {}: {e}", ctx.adapter.name)));
         }
-        let layout = pipeline.get_bind_group_layout(0);
+        let kernel = kernel?;
         let max_binding_bytes = ctx.max_binding_bytes();
-        let by_binding = max_binding_bytes / INPUT_BYTES_PER_POINT;
-        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
-        let max_points_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
-        Ok(Self { pipeline, layout, max_points_per_dispatch, max_binding_bytes })
+        let max_points_per_dispatch = ctx.max_items_per_dispatch(INPUT_BYTES_PER_POINT, WORKGROUP_SIZE);
+        Ok(Self { kernel, max_points_per_dispatch, max_binding_bytes })
     }
 
     /// Points per dispatch (bounded by the storage binding and workgroup-count limits).
@@ -133,37 +119,10 @@ impl SplatDepthIndexPipeline {
                 first_index: (k * self.max_points_per_dispatch) as u32,
                 ..*params
             };
-            let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("splat_depth_index params"),
-                contents: bytemuck::bytes_of(&chunk_params),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("splat_depth_index input"),
-                contents: bytemuck::cast_slice(chunk),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("splat_depth_index"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: input.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: map.as_entire_binding() },
-                ],
-            });
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("splat_depth_index") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("splat_depth_index"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.dispatch_workgroups((chunk.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
-            }
-            ctx.queue.submit([encoder.finish()]);
+            let uniform = uniform_buffer(device, "splat_depth_index params", &chunk_params);
+            let input = storage_buffer_from(device, "splat_depth_index input", chunk);
+            let bind_group = self.kernel.bind(ctx, &[&uniform, &input, &map]);
+            self.kernel.dispatch(ctx, &bind_group, (chunk.len() as u32).div_ceil(WORKGROUP_SIZE));
         }
         let bytes = read_buffer(device, &ctx.queue, &map, map_bytes)?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))

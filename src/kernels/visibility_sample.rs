@@ -1,9 +1,10 @@
 //! `visibility_sample` pipeline: per projected point, depth test + mask + bilinear colour, chunked.
 
 use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
-use crate::gpu::{read_buffer, shader_source, storage_buffer_with_sentinel, GpuContext};
+use crate::gpu::{
+    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+};
 use crate::kernels::project_points::ProjectedPoint;
 use crate::{Error, Result};
 
@@ -64,8 +65,7 @@ const BYTES_PER_PIXEL: u64 = 4;
 
 /// The compiled pipeline; one image and depth map per dispatch, any number of dispatches.
 pub struct VisibilitySamplePipeline {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    kernel: ComputeKernel,
     /// Bound in place of the depth map when `depth_test` is 0 (never read).
     dummy_depth: wgpu::Buffer,
     max_points_per_dispatch: usize,
@@ -75,27 +75,11 @@ pub struct VisibilitySamplePipeline {
 impl VisibilitySamplePipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let source =
-            shader_source("visibility_sample").ok_or_else(|| Error::Gpu("visibility_sample.wgsl missing".into()))?;
-        let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("visibility_sample"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("visibility_sample"),
-            layout: None,
-            module: &module,
-            entry_point: Some("visibility_sample"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let layout = pipeline.get_bind_group_layout(0);
+        let kernel = ComputeKernel::new(ctx, "visibility_sample")?;
         let max_binding_bytes = ctx.max_binding_bytes();
-        let by_binding = max_binding_bytes / BYTES_PER_POINT;
-        let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * u64::from(WORKGROUP_SIZE);
-        let max_points_per_dispatch = by_binding.min(by_groups).min(1 << 22) as usize;
+        let max_points_per_dispatch = ctx.max_items_per_dispatch(BYTES_PER_POINT, WORKGROUP_SIZE);
         let dummy_depth = storage_buffer_with_sentinel(&ctx.device, "visibility_sample no depth", BYTES_PER_PIXEL);
-        Ok(Self { pipeline, layout, dummy_depth, max_points_per_dispatch, max_binding_bytes })
+        Ok(Self { kernel, dummy_depth, max_points_per_dispatch, max_binding_bytes })
     }
 
     /// Points per dispatch (bounded by the storage binding and workgroup-count limits).
@@ -120,11 +104,7 @@ impl VisibilitySamplePipeline {
                 self.max_binding_bytes
             )));
         }
-        Ok(ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(words),
-            usage: wgpu::BufferUsages::STORAGE,
-        }))
+        Ok(storage_buffer_from(&ctx.device, label, words))
     }
 
     /// Test and sample `projected` against `depth_bits` (None when `params.depth_test` is 0) and
@@ -192,41 +172,12 @@ impl VisibilitySamplePipeline {
         let device = &ctx.device;
         let count = chunk.len() as u32;
         let chunk_params = VisibilityParams { point_count: count, ..*params };
-        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("visibility_sample params"),
-            contents: bytemuck::bytes_of(&chunk_params),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("visibility_sample input"),
-            contents: bytemuck::cast_slice(chunk),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let uniform = uniform_buffer(device, "visibility_sample params", &chunk_params);
+        let input = storage_buffer_from(device, "visibility_sample input", chunk);
         let output_bytes = u64::from(count) * BYTES_PER_POINT;
         let output = storage_buffer_with_sentinel(device, "visibility_sample output", output_bytes);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("visibility_sample"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: input.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: depth.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: image_rgba.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: output.as_entire_binding() },
-            ],
-        });
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("visibility_sample") });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("visibility_sample"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(count.div_ceil(WORKGROUP_SIZE), 1, 1);
-        }
-        ctx.queue.submit([encoder.finish()]);
+        let bind_group = self.kernel.bind(ctx, &[&uniform, &input, depth, image_rgba, &output]);
+        self.kernel.dispatch(ctx, &bind_group, count.div_ceil(WORKGROUP_SIZE));
         let bytes = read_buffer(device, &ctx.queue, &output, output_bytes)?;
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
