@@ -23,6 +23,20 @@ pub struct NnVoxelHashTables {
     pub indices: Vec<u32>,
 }
 
+impl NnVoxelHashTables {
+    /// The target's per-point `normals` (original order) in sorted order, as `icp_reduce` reads them:
+    /// xyz and w = 1, or all zero where a point has none. `normals` covers every target point.
+    pub fn normals_sorted(&self, normals: &[Option<DVec3>]) -> Vec<[f32; 4]> {
+        self.indices
+            .iter()
+            .map(|&i| match normals[i as usize] {
+                Some(n) => [n.x as f32, n.y as f32, n.z as f32, 1.0],
+                None => [0.0; 4],
+            })
+            .collect()
+    }
+}
+
 /// f32 cell of a local point: `floor(p * inv_cell)` per axis, as the kernel computes it.
 fn cell_of(p: [f32; 4], inv_cell_per_m: f32) -> [i32; 3] {
     [

@@ -46,15 +46,7 @@ impl<'a> GpuIcpStage<'a> {
         let source_centroid_m = centroid(source_m);
         let target_origin_m = centroid(target.points_m());
         let tables = build_tables(target.points_m(), target_origin_m, target.max_correspondence_m())?;
-        let normals = target.normals();
-        let normals_sorted: Vec<[f32; 4]> = tables
-            .indices
-            .iter()
-            .map(|&i| match normals[i as usize] {
-                Some(n) => [n.x as f32, n.y as f32, n.z as f32, 1.0],
-                None => [0.0; 4],
-            })
-            .collect();
+        let normals_sorted = tables.normals_sorted(target.normals());
         let source_local: Vec<[f32; 4]> = source_m.iter().map(|&p| local_query(p, source_centroid_m)).collect();
         let nn_target = NnVoxelHashTarget::upload(ctx, &tables)?;
         let resident = IcpReduceResident::upload(ctx, pipeline, nn_target, &normals_sorted, &source_local, None)?;

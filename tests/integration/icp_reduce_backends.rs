@@ -55,14 +55,7 @@ fn fixture() -> Fixture {
     normals.extend_from_within(..30);
     let origin_m = target_m.iter().sum::<DVec3>() / target_m.len() as f64;
     let tables = build_tables(&target_m, origin_m, RADIUS_M).expect("tables");
-    let normals_sorted = tables
-        .indices
-        .iter()
-        .map(|&i| match normals[i as usize] {
-            Some(n) => [n.x as f32, n.y as f32, n.z as f32, 1.0],
-            None => [0.0; 4],
-        })
-        .collect();
+    let normals_sorted = tables.normals_sorted(&normals);
     let truth = Pose::new(DQuat::from_euler(EulerRot::ZYX, 0.04, -0.02, 0.01), utm + DVec3::new(0.3, -0.2, 0.1));
     let source_from_target = truth.inverse();
     let mut source_m: Vec<DVec3> = target_m
