@@ -17,7 +17,7 @@ const SPACING_M: f64 = 2.0;
 pub fn corridor_catalog() -> ImageCatalog {
     let d = BrownConrady::from_opencv(&[-0.1, 0.02, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
     let camera = Camera::pinhole(1920, 1200, Intrinsics { fx: 1400.0, fy: 1400.0, cx: 960.0, cy: 600.0 }, d);
-    let cameras = vec![CatalogCamera { name: "front".into(), camera, images_dir: "images".into() }];
+    let cameras = vec![CatalogCamera { name: "front".into(), camera, images_dir: "images".into(), mask: None }];
     // Camera x = world -y, camera y = world -z, camera z (optical axis) = world +x.
     let world_from_camera = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
     let camera_from_world = world_from_camera.transpose();
@@ -27,7 +27,8 @@ pub fn corridor_catalog() -> ImageCatalog {
             CatalogImage {
                 camera_index: 0,
                 image: format!("{i:06}.jpg"),
-                time_s: i as f64 * 0.2,
+                camera_time_s: i as f64 * 0.2,
+                trajectory_time_s: i as f64 * 0.2,
                 camera_from_world: Pose::from_mat3_translation(camera_from_world, -(camera_from_world * center)),
                 center_in_world: center,
             }

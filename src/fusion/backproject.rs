@@ -147,7 +147,7 @@ pub fn backproject_in(
                         image_index: index,
                         camera: cam.name.clone(),
                         image: image.image.clone(),
-                        time_s: image.time_s,
+                        time_s: image.camera_time_s,
                         pixel: seen.pixel,
                         distance_m,
                         depth_m: seen.depth_m,

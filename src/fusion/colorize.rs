@@ -15,8 +15,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::colorize_blend::{ColorPolicy, Observation, PointColor};
-use super::colorize_images::{ImageCache, ImageCatalogue};
+use super::colorize_images::ImageCache;
 use super::depth_map::{BinnedPoints, DepthTolerance, ImageView};
+use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_image, DeviceImages, SamplingBackend, SamplingOptions, SamplingPipelines};
 use crate::gpu::GpuContext;
 use crate::io::{
@@ -109,7 +110,7 @@ pub fn colorize_file(
         return Err(Error::InvalidInput("chunk_points must be > 0 and time_window_s >= 0".into()));
     }
     let trajectory = super::sensors::project_trajectory(project)?;
-    let catalogue = ImageCatalogue::from_project(project, &trajectory)?;
+    let catalogue = ImageCatalog::for_colorize(project, &trajectory)?;
     let ctx = GpuContext::resolve(options.backend)?;
     let pipelines = ctx.as_ref().map(SamplingPipelines::new).transpose()?;
     let gpu = ctx.as_ref().zip(pipelines.as_ref());
@@ -141,8 +142,8 @@ pub fn colorize_file(
         used: BTreeSet::new(),
         summary: ColorizeSummary::default(),
     };
-    run.summary.images_in_project = catalogue.images.len() as u64 + catalogue.images_outside_trajectory;
-    run.summary.images_outside_trajectory = catalogue.images_outside_trajectory;
+    run.summary.images_outside_trajectory = catalogue.images_outside_trajectory as u64;
+    run.summary.images_in_project = catalogue.images.len() as u64 + run.summary.images_outside_trajectory;
     // Each chunk is binned once and serves as context for its neighbours.
     let mut prev: Option<BinnedPoints> = None;
     let mut cur = reader.next_chunk(options.chunk_points)?.map(|c| {
@@ -176,7 +177,7 @@ pub fn colorize_file(
 }
 
 struct Run<'a> {
-    catalogue: &'a ImageCatalogue,
+    catalogue: &'a ImageCatalog,
     cache: ImageCache,
     /// GPU copies of the cached images (empty on the CPU backend).
     device_images: DeviceImages,
@@ -243,7 +244,7 @@ impl Run<'_> {
         let times = cur.gps_time_s.as_deref();
         for id in candidates {
             let Some(im) = self.catalogue.images.get(id as usize) else { continue };
-            let camera = &self.catalogue.cameras[im.camera_index];
+            let camera = &self.catalogue.cameras[im.camera_index].camera;
             let project_gpu = self.gpu.map(|(c, p)| (c, p.splat.project_pipeline()));
             let view = ImageView::new(camera, &im.camera_from_world)?;
             projected.clear();
@@ -286,7 +287,7 @@ impl Run<'_> {
                         let in_camera = im.camera_from_world.transform_point(binned.positions_m[j]);
                         let range_m = in_camera.length();
                         let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
-                        let time_gap_s = times.map(|t| (t[binned.order[j]] - im.time_s).abs());
+                        let time_gap_s = times.map(|t| (t[binned.order[j]] - im.trajectory_time_s).abs());
                         let rgb = sample.rgb;
                         pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
                     }

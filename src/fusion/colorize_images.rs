@@ -1,32 +1,14 @@
-//! Colorize inputs: the image catalogue (poses, masks), decoded images (mask in alpha) on demand.
+//! Colorize inputs beside the image catalogue: camera masks, and decoded images (mask in alpha) on demand.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use super::image_catalog::{CatalogCamera, ImageCatalog};
 use crate::camera::Camera;
 use crate::cpu::visibility_sample::sample_bilinear_rgba8;
-use crate::fusion::sensors::{camera_from_spec, image_camera_from_world};
-use crate::geometry::Pose;
 use crate::io::read_image;
 use crate::kernels::visibility_sample::pack_rgba8;
-use crate::project::Project;
-use crate::trajectory::Trajectory;
 use crate::{Error, Result};
-
-/// One usable image: its global id (the `image_id` written per point) and where it was taken.
-#[derive(Debug, Clone)]
-pub struct CatalogImage {
-    /// Index in [`ImageCatalogue::images`]: cameras in project order, images in timestamp-file order.
-    pub image_id: u32,
-    /// Index of its camera in the project.
-    pub camera_index: usize,
-    /// Image file.
-    pub path: PathBuf,
-    /// Capture time on the trajectory's clock (camera clock offset applied), seconds.
-    pub time_s: f64,
-    /// Pose of the camera at capture.
-    pub camera_from_world: Pose,
-}
 
 /// Per-camera mask: true = usable pixel (the mask image's pixel is non-zero).
 #[derive(Debug, Clone)]
@@ -45,21 +27,6 @@ impl Mask {
         }
         self.usable.get(y as usize * self.width_px as usize + x as usize).copied().unwrap_or(false)
     }
-}
-
-/// Every camera, mask and image of a project that colorize can use.
-#[derive(Debug, Clone)]
-pub struct ImageCatalogue {
-    /// Camera models, in project order.
-    pub cameras: Vec<Camera>,
-    /// Camera names, in project order.
-    pub camera_names: Vec<String>,
-    /// Optional mask per camera.
-    pub masks: Vec<Option<Mask>>,
-    /// Usable images, by id.
-    pub images: Vec<CatalogImage>,
-    /// Images dropped because their time falls outside the trajectory (counted, warned).
-    pub images_outside_trajectory: u64,
 }
 
 /// Load a mask; its size must be the camera's.
@@ -84,64 +51,6 @@ pub fn read_mask(path: &Path, camera: &Camera) -> Result<Mask> {
     // to 0 and mask pixels the file marks usable.
     let usable = img.to_rgb16().pixels().map(|p| p.0 != [0, 0, 0]).collect();
     Ok(Mask { width_px: img.width(), usable })
-}
-
-impl ImageCatalogue {
-    /// Cameras, masks and image poses of `project`. Images outside the trajectory span are skipped
-    /// and counted; no usable image at all is an error.
-    pub fn from_project(project: &Project, trajectory: &Trajectory) -> Result<Self> {
-        let mut out = Self {
-            cameras: Vec::new(),
-            camera_names: Vec::new(),
-            masks: Vec::new(),
-            images: Vec::new(),
-            images_outside_trajectory: 0,
-        };
-        for (camera_index, spec) in project.cameras.iter().enumerate() {
-            let camera = camera_from_spec(&spec.name, &spec.model)?;
-            let mask = spec.mask.as_deref().map(|p| read_mask(p, &camera)).transpose()?;
-            for it in spec.read_image_times()? {
-                let pose = match image_camera_from_world(trajectory, spec, it.time_s) {
-                    Ok(p) => p,
-                    Err(Error::TimeOutOfRange { .. }) => {
-                        tracing::warn!(camera = %spec.name, image = %it.image, time_s = it.time_s, "image time outside the trajectory; skipped");
-                        out.images_outside_trajectory += 1;
-                        continue;
-                    }
-                    Err(e) => return Err(e),
-                };
-                let image_id =
-                    u32::try_from(out.images.len()).map_err(|_| Error::InvalidInput("more than 2^32 images".into()))?;
-                out.images.push(CatalogImage {
-                    image_id,
-                    camera_index,
-                    path: spec.images.join(&it.image),
-                    time_s: it.time_s + spec.clock_offset_s,
-                    camera_from_world: pose,
-                });
-            }
-            out.cameras.push(camera);
-            out.camera_names.push(spec.name.clone());
-            out.masks.push(mask);
-        }
-        if out.images.is_empty() {
-            return Err(Error::InvalidInput(format!(
-                "no image has a timestamp inside the trajectory ({} outside)",
-                out.images_outside_trajectory
-            )));
-        }
-        Ok(out)
-    }
-
-    /// Ids of the images taken within `window_s` of `[start_s, end_s]`, ascending; all of them when
-    /// the points carry no time (`None`).
-    pub fn candidates(&self, time_range_s: Option<(f64, f64)>, window_s: f64) -> Vec<u32> {
-        self.images
-            .iter()
-            .filter(|im| time_range_s.is_none_or(|(a, b)| im.time_s >= a - window_s && im.time_s <= b + window_s))
-            .map(|im| im.image_id)
-            .collect()
-    }
 }
 
 /// A decoded image as the `visibility_sample` kernel reads it: packed RGBA8 with the camera's mask
@@ -193,22 +102,21 @@ pub struct ImageCache {
 impl ImageCache {
     /// The decoded image `id`, decoding it on first use; None (warned once, counted in
     /// [`Self::undecodable_count`]) when it cannot be read or has the wrong size.
-    pub fn get(&mut self, catalogue: &ImageCatalogue, id: u32, normalize_exposure: bool) -> Option<&LoadedImage> {
+    pub fn get(&mut self, catalog: &ImageCatalog, id: u32, normalize_exposure: bool) -> Option<&LoadedImage> {
         if self.failed.contains_key(&id) {
             return None;
         }
         if let std::collections::btree_map::Entry::Vacant(slot) = self.loaded.entry(id) {
-            let im = catalogue.images.get(id as usize)?;
-            let camera = catalogue.cameras.get(im.camera_index)?;
-            match read_image(&im.path) {
+            let path = catalog.image_path(id as usize)?;
+            let CatalogCamera { camera, mask, .. } = catalog.camera_of(id as usize)?;
+            match read_image(&path) {
                 Ok(img) if img.width() == camera.width_px && img.height() == camera.height_px => {
                     let gain = if normalize_exposure {
                         (EXPOSURE_TARGET_LUMA / mean_luma(&img).max(1.0)).clamp(0.25, 4.0) as f32
                     } else {
                         1.0
                     };
-                    let mask = catalogue.masks.get(im.camera_index).and_then(Option::as_ref);
-                    slot.insert(LoadedImage::from_rgb8(&img, gain, mask));
+                    slot.insert(LoadedImage::from_rgb8(&img, gain, mask.as_ref()));
                 }
                 Ok(img) => {
                     let why = format!(
@@ -218,11 +126,11 @@ impl ImageCache {
                         camera.width_px,
                         camera.height_px
                     );
-                    tracing::warn!(image = %im.path.display(), %why, "image skipped");
+                    tracing::warn!(image = %path.display(), %why, "image skipped");
                     self.failed.insert(id, why);
                 }
                 Err(e) => {
-                    tracing::warn!(image = %im.path.display(), error = %e, "undecodable image skipped");
+                    tracing::warn!(image = %path.display(), error = %e, "undecodable image skipped");
                     self.failed.insert(id, e.to_string());
                 }
             }

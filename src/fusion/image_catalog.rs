@@ -1,10 +1,12 @@
-//! Every image of a project with its camera model and pose, and a uniform grid of camera centres
-//! for "which images are within range of this point" queries.
+//! Every image of a project with its camera (model, folder, mask) and pose, indexed by camera centre
+//! (backprojection, QC, intersection) and by capture time (colorize).
 
 use std::collections::HashMap;
+use std::path::PathBuf;
 
 use glam::DVec3;
 
+use super::colorize_images::{read_mask, Mask};
 use super::sensors::{camera_from_spec, image_camera_from_world};
 use crate::camera::Camera;
 use crate::geometry::Pose;
@@ -24,7 +26,10 @@ pub struct CatalogCamera {
     /// Camera model (no range limit; queries set their own).
     pub camera: Camera,
     /// Folder of the camera's images.
-    pub images_dir: std::path::PathBuf,
+    pub images_dir: PathBuf,
+    /// Usable-pixel mask; read only by [`ImageCatalog::for_colorize`] (None elsewhere, or when the
+    /// project gives none).
+    pub mask: Option<Mask>,
 }
 
 /// One posed image.
@@ -34,25 +39,39 @@ pub struct CatalogImage {
     pub camera_index: usize,
     /// Image file name, relative to the camera's folder.
     pub image: String,
-    /// Capture time, camera clock, seconds.
-    pub time_s: f64,
-    /// Pose of the image: `camera_from_body * body_from_world(t + clock offset)`.
+    /// Capture time as the camera's timestamp file gives it (camera clock), seconds.
+    pub camera_time_s: f64,
+    /// The same instant on the trajectory's clock (`camera_time_s` + the camera's clock offset): the
+    /// clock of the pose and of the points' GPS time, seconds.
+    pub trajectory_time_s: f64,
+    /// Pose of the image: `camera_from_body * body_from_world(trajectory_time_s)`.
     pub camera_from_world: Pose,
     /// Projection centre in the mapping frame.
     pub center_in_world: DVec3,
 }
 
-/// The posed images of a project, indexed by camera centre.
+/// The posed images of a project, indexed by camera centre and by name.
 #[derive(Debug, Clone)]
 pub struct ImageCatalog {
     /// Cameras, in project order.
     pub cameras: Vec<CatalogCamera>,
-    /// Images, camera by camera in timestamp-file order.
+    /// Images, camera by camera in timestamp-file order. An image's index is its id (below 2^32):
+    /// the `image_id` colorize writes per point.
     pub images: Vec<CatalogImage>,
     /// Images whose time falls outside the trajectory: left out of `images`.
-    pub unposed_images: usize,
+    pub images_outside_trajectory: usize,
     grid: HashMap<[i64; 3], Vec<u32>>,
     by_name: HashMap<(String, String), usize>,
+}
+
+/// What a catalogue is built for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Purpose {
+    /// Poses only; skipped images warned once, with their count (corridors often start recording
+    /// before the trajectory does).
+    Geometry,
+    /// Poses and masks (each camera's read before its images); each skipped image warned by name.
+    Colorize,
 }
 
 fn cell_of(point: DVec3) -> [i64; 3] {
@@ -61,37 +80,59 @@ fn cell_of(point: DVec3) -> [i64; 3] {
 }
 
 impl ImageCatalog {
-    /// Every image of every camera of `project`, posed through `trajectory`. Images outside the
-    /// trajectory's span are counted in `unposed_images` (and logged), not errors: corridors often
-    /// start recording before the trajectory does.
+    /// Every image of every camera of `project`, posed through `trajectory` (no masks). Images
+    /// outside the trajectory's span are counted in `images_outside_trajectory` (and logged), not
+    /// errors: corridors often start recording before the trajectory does.
     pub fn from_project(project: &Project, trajectory: &Trajectory) -> Result<Self> {
-        let mut cameras = Vec::new();
-        let mut images = Vec::new();
-        let mut unposed_images = 0;
+        Self::build(project, trajectory, Purpose::Geometry)
+    }
+
+    /// [`Self::from_project`] plus each camera's mask; each image outside the trajectory is warned
+    /// by name (it is a hole in the colours), and no usable image at all is an error.
+    pub fn for_colorize(project: &Project, trajectory: &Trajectory) -> Result<Self> {
+        let catalog = Self::build(project, trajectory, Purpose::Colorize)?;
+        if catalog.images.is_empty() {
+            return Err(Error::InvalidInput(format!(
+                "no image has a timestamp inside the trajectory ({} outside)",
+                catalog.images_outside_trajectory
+            )));
+        }
+        Ok(catalog)
+    }
+
+    fn build(project: &Project, trajectory: &Trajectory, purpose: Purpose) -> Result<Self> {
+        let (mut cameras, mut images, mut outside) = (Vec::new(), Vec::new(), 0);
         for (camera_index, spec) in project.cameras.iter().enumerate() {
-            cameras.push(CatalogCamera {
-                name: spec.name.clone(),
-                camera: camera_from_spec(&spec.name, &spec.model)?,
-                images_dir: spec.images.clone(),
-            });
+            let camera = camera_from_spec(&spec.name, &spec.model)?;
+            let mask = match purpose {
+                Purpose::Colorize => spec.mask.as_deref().map(|p| read_mask(p, &camera)).transpose()?,
+                Purpose::Geometry => None,
+            };
             for entry in spec.read_image_times()? {
                 match image_camera_from_world(trajectory, spec, entry.time_s) {
                     Ok(camera_from_world) => images.push(CatalogImage {
                         camera_index,
                         center_in_world: camera_from_world.inverse().translation,
+                        trajectory_time_s: entry.time_s + spec.clock_offset_s,
+                        camera_time_s: entry.time_s,
                         image: entry.image,
-                        time_s: entry.time_s,
                         camera_from_world,
                     }),
-                    Err(Error::TimeOutOfRange { .. }) => unposed_images += 1,
+                    Err(Error::TimeOutOfRange { .. }) => {
+                        if purpose == Purpose::Colorize {
+                            tracing::warn!(camera = %spec.name, image = %entry.image, time_s = entry.time_s, "image time outside the trajectory; skipped");
+                        }
+                        outside += 1;
+                    }
                     Err(e) => return Err(e),
                 }
             }
+            cameras.push(CatalogCamera { name: spec.name.clone(), camera, images_dir: spec.images.clone(), mask });
         }
-        if unposed_images > 0 {
-            tracing::warn!(unposed_images, "images outside the trajectory span were left out");
+        if purpose == Purpose::Geometry && outside > 0 {
+            tracing::warn!(unposed_images = outside, "images outside the trajectory span were left out");
         }
-        Self::new(cameras, images, unposed_images)
+        Self::new(cameras, images, outside)
     }
 
     /// One catalogue over several datasets (dates, platforms), each a project with its trajectory,
@@ -102,7 +143,7 @@ impl ImageCatalog {
         if let [(project, trajectory)] = projects {
             return Self::from_project(project, trajectory);
         }
-        let (mut cameras, mut images, mut unposed_images) = (Vec::new(), Vec::new(), 0);
+        let (mut cameras, mut images, mut outside) = (Vec::new(), Vec::new(), 0);
         let mut prefixes = std::collections::HashSet::new();
         for (i, (project, trajectory)) in projects.iter().enumerate() {
             let one = Self::from_project(project, trajectory)?;
@@ -116,13 +157,17 @@ impl ImageCatalog {
                 .extend(one.cameras.into_iter().map(|c| CatalogCamera { name: format!("{prefix}/{}", c.name), ..c }));
             images
                 .extend(one.images.into_iter().map(|im| CatalogImage { camera_index: im.camera_index + offset, ..im }));
-            unposed_images += one.unposed_images;
+            outside += one.images_outside_trajectory;
         }
-        Self::new(cameras, images, unposed_images)
+        Self::new(cameras, images, outside)
     }
 
     /// A catalogue of given cameras and posed images; poses must be finite.
-    pub fn new(cameras: Vec<CatalogCamera>, images: Vec<CatalogImage>, unposed_images: usize) -> Result<Self> {
+    pub fn new(
+        cameras: Vec<CatalogCamera>,
+        images: Vec<CatalogImage>,
+        images_outside_trajectory: usize,
+    ) -> Result<Self> {
         let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
         let mut by_name = HashMap::new();
         for (i, image) in images.iter().enumerate() {
@@ -139,7 +184,7 @@ impl ImageCatalog {
             grid.entry(cell_of(image.center_in_world)).or_default().push(index);
             by_name.insert((camera.name.clone(), image.image.clone()), i);
         }
-        Ok(Self { cameras, images, unposed_images, grid, by_name })
+        Ok(Self { cameras, images, images_outside_trajectory, grid, by_name })
     }
 
     /// The index of `camera`/`image`, if the catalogue has it.
@@ -150,6 +195,18 @@ impl ImageCatalog {
     /// The camera of image `index`.
     pub fn camera_of(&self, index: usize) -> Option<&CatalogCamera> {
         self.images.get(index).and_then(|image| self.cameras.get(image.camera_index))
+    }
+
+    /// The file of image `index`.
+    pub fn image_path(&self, index: usize) -> Option<PathBuf> {
+        Some(self.camera_of(index)?.images_dir.join(&self.images[index].image))
+    }
+
+    /// Ids of the images taken within `window_s` of `[start_s, end_s]` (trajectory clock),
+    /// ascending; all of them when the points carry no time (`None`).
+    pub fn candidates(&self, time_range_s: Option<(f64, f64)>, window_s: f64) -> Vec<u32> {
+        let in_window = |t: f64| time_range_s.is_none_or(|(a, b)| t >= a - window_s && t <= b + window_s);
+        (0u32..).zip(&self.images).filter(|(_, im)| in_window(im.trajectory_time_s)).map(|(id, _)| id).collect()
     }
 
     /// Indices of the images whose centre is within `range_m` of `point`, ascending. Scans only

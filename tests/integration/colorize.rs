@@ -3,7 +3,7 @@
 
 use georay::fusion::colorize::{colorize_file, ColorizeOptions, ColorizeSummary, IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
 use georay::fusion::colorize_blend::{ColorPolicy, UNCOLOURED_IMAGE_ID};
-use georay::fusion::colorize_images::ImageCatalogue;
+use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
 use georay::io::{read_point_cloud, ExtraValues, PointChunk};
 use georay::project::Project;
@@ -58,13 +58,7 @@ fn hidden(world: &World, centre: glam::DVec3, point: glam::DVec3) -> bool {
     world.scene.cast(&ray, 1e-3, dist - OCCLUSION_MARGIN_M - 0.01 * dist).is_some()
 }
 
-fn evaluate(
-    world: &World,
-    catalogue: &ImageCatalogue,
-    out: &PointChunk,
-    truth: &PointChunk,
-    window_s: f64,
-) -> Accuracy {
+fn evaluate(world: &World, catalogue: &ImageCatalog, out: &PointChunk, truth: &PointChunk, window_s: f64) -> Accuracy {
     let ids = u32_field(out, IMAGE_ID_FIELD);
     let rgb = out.rgb_u16.as_ref().expect("output has RGB");
     let true_rgb = truth.rgb_u16.as_ref().expect("truth has RGB");
@@ -79,8 +73,8 @@ fn evaluate(
             && (0..3)
                 .all(|c| (f64::from(rgb[i][c]) / 257.0 - f64::from(true_rgb[i][c]) / 257.0).abs() <= COLOUR_TOL_8BIT);
         let occluded_somewhere = catalogue.images.iter().enumerate().any(|(k, im)| {
-            (im.time_s - times[i]).abs() <= window_s
-                && catalogue.cameras[im.camera_index].project(im.camera_from_world.transform_point(p)).is_ok()
+            (im.trajectory_time_s - times[i]).abs() <= window_s
+                && catalogue.cameras[im.camera_index].camera.project(im.camera_from_world.transform_point(p)).is_ok()
                 && hidden(world, centres[k], p)
         });
         acc.true_colour += usize::from(correct);
@@ -118,7 +112,7 @@ fn run(fx: &Fixture, options: &ColorizeOptions, name: &str) -> (ColorizeSummary,
 
 fn score(fx: &Fixture, out: &PointChunk, window_s: f64) -> Accuracy {
     let project = Project::load(&fx.root.join("project.toml")).unwrap();
-    let catalogue = ImageCatalogue::from_project(&project, &project_trajectory(&project).unwrap()).unwrap();
+    let catalogue = ImageCatalog::for_colorize(&project, &project_trajectory(&project).unwrap()).unwrap();
     let truth = read_point_cloud(&fx.root.join("ground_truth/vlp16_truth.laz")).unwrap();
     assert_eq!(truth.len(), out.len());
     evaluate(&build_world(&fx.cfg), &catalogue, out, &truth, window_s)

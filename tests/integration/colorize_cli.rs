@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 
 use georay::camera::{BrownConrady, Camera, Intrinsics};
 use georay::fusion::colorize::{IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
-use georay::fusion::colorize_images::ImageCatalogue;
+use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::projection::project_world_points;
 use georay::fusion::sensors::project_trajectory;
 use georay::geometry::{Mounting, Pose};
@@ -325,7 +325,7 @@ fn colorize_cli_mask_blanks_bottom_half() {
 
     // Every coloured point projects, in its colour image, into the upper (usable) half.
     let project = Project::load(&project_path).unwrap();
-    let catalogue = ImageCatalogue::from_project(&project, &project_trajectory(&project).unwrap()).unwrap();
+    let catalogue = ImageCatalog::for_colorize(&project, &project_trajectory(&project).unwrap()).unwrap();
     let mut coloured = 0usize;
     for (i, &id) in masked.image_id.iter().enumerate() {
         if id == UNCOLOURED {
@@ -335,7 +335,7 @@ fn colorize_cli_mask_blanks_bottom_half() {
         let im = &catalogue.images[id as usize];
         let p = project_world_points(
             None,
-            &catalogue.cameras[im.camera_index],
+            &catalogue.cameras[im.camera_index].camera,
             &im.camera_from_world,
             &input.positions_m[i..=i],
         )

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use georay::fusion::colorize::{colorize_file, ColorizeOptions, IMAGE_ID_FIELD};
 use georay::fusion::colorize_blend::UNCOLOURED_IMAGE_ID;
-use georay::fusion::colorize_images::ImageCatalogue;
+use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
 use georay::io::{read_point_cloud, ExtraValues, PointChunk};
 use georay::project::Project;
@@ -61,7 +61,7 @@ fn exposure_gains_show_as_seams_and_normalisation_shrinks_them() {
     };
     generate(&cfg, root, &mut |_| {}).unwrap();
     let project = Project::load(&root.join("project.toml")).unwrap();
-    let catalogue = ImageCatalogue::from_project(&project, &project_trajectory(&project).unwrap()).unwrap();
+    let catalogue = ImageCatalog::for_colorize(&project, &project_trajectory(&project).unwrap()).unwrap();
     // The simulator's gains, by (camera, image file).
     let csv = std::fs::read_to_string(root.join("ground_truth/image_exposure.csv")).unwrap();
     let gains: BTreeMap<(String, String), f64> = csv
@@ -75,8 +75,7 @@ fn exposure_gains_show_as_seams_and_normalisation_shrinks_them() {
     assert_eq!(gains.len(), catalogue.images.len());
     let true_log_gain = |id: u32| {
         let im = &catalogue.images[id as usize];
-        let name = im.path.file_name().unwrap().to_string_lossy().to_string();
-        gains[&(catalogue.camera_names[im.camera_index].clone(), name)].ln()
+        gains[&(catalogue.cameras[im.camera_index].name.clone(), im.image.clone())].ln()
     };
     let truth = read_point_cloud(&root.join("ground_truth/vlp16_truth.laz")).unwrap();
     let run = |normalize_exposure: bool, name: &str| {

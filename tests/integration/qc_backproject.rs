@@ -84,7 +84,8 @@ fn truth_points(data: &Dataset) -> Vec<DVec3> {
 fn true_pixel(data: &Dataset, index: usize, point: DVec3, max_range_m: f64) -> Option<DVec2> {
     let image = &data.catalog.images[index];
     let cam = &data.world.cameras[image.camera_index];
-    let world_from_camera = data.world.motion.world_from_body(image.time_s) * cam.mounting.body_from_sensor();
+    let world_from_camera =
+        data.world.motion.world_from_body(image.trajectory_time_s) * cam.mounting.body_from_sensor();
     let mut camera = cam.camera;
     camera.max_range_m = max_range_m;
     camera.project(world_from_camera.inverse().transform_point(point)).ok().map(|p| p.pixel)
