@@ -10,6 +10,7 @@ mod las_read;
 mod las_write;
 mod pcd;
 mod ply;
+mod ply_binary;
 mod raster;
 
 use std::path::{Path, PathBuf};

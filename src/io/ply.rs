@@ -10,6 +10,7 @@ use ply_rs_bw::ply::{
 };
 
 use super::chunk::{ExtraField, ExtraValues, PointChunk};
+use super::ply_binary::{binary_vertex_table, scalar_size};
 use super::write_atomically;
 use crate::{Error, Result};
 
@@ -19,15 +20,6 @@ pub enum PlyEncoding {
     Ascii,
     #[default]
     BinaryLittleEndian,
-}
-
-fn scalar_size(t: &ScalarType) -> usize {
-    match t {
-        ScalarType::Char | ScalarType::UChar => 1,
-        ScalarType::Short | ScalarType::UShort => 2,
-        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
-        ScalarType::Double => 8,
-    }
 }
 
 /// Checks that the elements up to and including `vertex` fit in `payload_len` bytes.
@@ -124,16 +116,36 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
             return Err(Error::format(path, None, format!("PLY vertex element lacks property {axis:?}")));
         }
     }
-    let mut vertices = Vec::new();
-    for (name, el) in &header.elements {
-        let read = parser
-            .read_payload_for_element(&mut reader, el, &header)
-            .map_err(|e| Error::format(path, None, format!("PLY element {name:?}: {e}")))?;
-        if name == "vertex" {
-            vertices = read;
-            break;
+    // Vertex properties as a flat table (vertex by vertex, header order): decoded straight from the
+    // bytes for binary files, from ply-rs-bw's per-vertex maps for ASCII ones.
+    let names: Vec<String> = vertex_def.properties.keys().cloned().collect();
+    let width = names.len();
+    let table = match binary_vertex_table(path, &header, &bytes[payload_at..])? {
+        Some(t) => t,
+        None => {
+            let mut table = Vec::new();
+            for (name, el) in &header.elements {
+                let read = parser
+                    .read_payload_for_element(&mut reader, el, &header)
+                    .map_err(|e| Error::format(path, None, format!("PLY element {name:?}: {e}")))?;
+                if name == "vertex" {
+                    table.reserve(read.len() * width);
+                    for (i, v) in read.iter().enumerate() {
+                        for key in &names {
+                            let p = v.get(key).cloned().ok_or_else(|| {
+                                Error::format(path, Some(i as u64), format!("vertex lacks property {key:?}"))
+                            })?;
+                            table.push(p);
+                        }
+                    }
+                    break;
+                }
+            }
+            table
         }
-    }
+    };
+    let column = |name: &str| names.iter().position(|n| n == name);
+    let vertices: Vec<&[Property]> = if width == 0 { Vec::new() } else { table.chunks_exact(width).collect() };
     let n = vertices.len();
     let scalar = |name: &str| match vertex_def.properties.get(name).map(|p| &p.data_type) {
         Some(PropertyType::Scalar(t)) => Some(t.clone()),
@@ -164,7 +176,7 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
     };
     let mut skipped = 0u64;
     for (i, v) in vertices.iter().enumerate() {
-        let get = |k: &str| v.get(k).and_then(as_f64);
+        let get = |k: &str| column(k).and_then(|c| v.get(c)).and_then(as_f64);
         let (Some(x), Some(y), Some(z)) = (get("x"), get("y"), get("z")) else {
             return Err(Error::format(path, Some(i as u64), "vertex coordinates must be scalars"));
         };
@@ -182,7 +194,7 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
             col.push([c("red"), c("green"), c("blue")]);
         }
         for f in &mut extra {
-            let ok = v.get(&f.name).is_some_and(|p| push_property(&mut f.values, p));
+            let ok = column(&f.name).and_then(|c| v.get(c)).is_some_and(|p| push_property(&mut f.values, p));
             if !ok {
                 return Err(Error::format(
                     path,
