@@ -37,6 +37,14 @@ fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
     assert_eq!(points_in, index["lidar_points"].as_u64().unwrap(), "{c}");
     assert_eq!(points_in, coloured + c["points_uncoloured"].as_u64().unwrap(), "{c}");
     assert!(coloured * 10 > points_in * 7, "at least 70% coloured: {c}");
+    // The picture of the coloured cloud: its pixels carry the images' colours (saturated ones such as
+    // the yellow centre line, green trees, red brick), not only the grey of uncoloured points.
+    let view = &index["colorize"]["view"];
+    let picture = image::open(view["png"].as_str().unwrap()).expect("picture PNG decodes").to_rgb8();
+    assert_eq!(picture.dimensions(), (1600, 900));
+    let saturated = picture.pixels().filter(|p| p.0.iter().max().unwrap() - p.0.iter().min().unwrap() > 60).count();
+    assert!(saturated > 5_000, "{saturated} saturated pixels in the coloured view: {view}");
+    assert!(view["points_drawn"].as_u64().unwrap() * 2 >= points_in - 1, "every 2nd point drawn: {view}");
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
     assert_eq!(on_disk, index, "index.json matches the printed summary");

@@ -86,6 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
              registration scans 40->41: {:.3} m / {:.3} deg from truth (step {:.2} m, fitness {:.2})\n  \
              QC           {} check observations, mean {:.2} px, max {:.2} px: {}\n  \
              colorize     {} of {} points coloured from {} images: {}\n  \
+             picture      {}\n  \
              index        {} (total {:.1} s)",
             index.lidar_points,
             index.images,
@@ -106,6 +107,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             c.summary.points_in,
             c.summary.images_used,
             c.output.display(),
+            c.view.as_ref().map_or_else(
+                || format!("skipped ({})", c.view_skipped.as_deref().unwrap_or("?")),
+                |v| v.png.display().to_string()
+            ),
             index_path.display(),
             index.total_s
         ))?;

@@ -134,6 +134,12 @@ pub fn qc(project_path: &Path, out: &Path) -> anyhow::Result<QcStep> {
 pub struct ColorizeStep {
     pub output: PathBuf,
     pub summary: georay::fusion::colorize::ColorizeSummary,
+    /// A picture of the coloured cloud (drawn on any wgpu adapter, lavapipe included).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub view: Option<georay::report::colour_view::ColouredView>,
+    /// Why there is no picture (no wgpu adapter at all).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub view_skipped: Option<String>,
 }
 
 /// Colour the corridor's LiDAR from its images, with the depth-map occlusion test.
@@ -144,5 +150,13 @@ pub fn colorize(project_path: &Path, out: &Path, backend: georay::Backend) -> an
     let output = out.join("vlp16_coloured.laz");
     let options = ColorizeOptions { backend, ..ColorizeOptions::default() };
     let summary = colorize_file(&project, &input, &output, &options, &mut |_, _| {})?;
-    Ok(ColorizeStep { output, summary })
+    // The renderer needs a device even where colorize itself ran on the CPU twin.
+    let (view, view_skipped) = match georay::gpu::GpuContext::new() {
+        Ok(ctx) => {
+            let png = out.join("coloured_corridor.png");
+            (Some(georay::report::colour_view::render_coloured_view(&ctx, &output, &png, [1600, 900], 2)?), None)
+        }
+        Err(e) => (None, Some(e.to_string())),
+    };
+    Ok(ColorizeStep { output, summary, view, view_skipped })
 }
