@@ -9,7 +9,7 @@ use super::gpu_icp::GpuIcpStage;
 use super::icp::{descend, summarise, CpuSums, IcpConfig, IcpTarget, IterationSums};
 use super::normals::{estimate_normals, NormalConfig};
 use super::outliers::{remove_outliers_with_normals, remove_statistical_outliers, OutlierConfig};
-use super::voxel::voxel_downsample;
+use super::voxel::voxel_downsample_weighted;
 use super::voxel_hash::VoxelHashGrid;
 use super::{IcpMethod, RegistrationResult};
 use crate::geometry::Pose;
@@ -177,12 +177,17 @@ pub fn register_timed(
     let started = Instant::now();
     let mut clock = started;
     let pipeline = gpu.map(IcpReducePipeline::new).transpose()?;
-    // The finest clouds are cut (and cleaned of outliers) once. Coarser stages downsample the raw clouds
-    // again: downsampling the finest centroids instead made the 2.5x stage cycle without converging.
+    // The finest clouds are cut (and the target cleaned of outliers) once. Coarser stages downsample the
+    // finest centroids weighted by their raw point counts (the raw centroid where voxels nest, close to
+    // it elsewhere): unweighted centroids of centroids once made the 2.5x stage cycle without converging.
     let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
-    let (fine_source, fine_target) =
-        rayon::join(|| voxel_downsample(source_m, finest_voxel_m), || voxel_downsample(target_m, finest_voxel_m));
-    let (fine_source, fine_target) = (fine_source?, fine_target?);
+    let (fine_source, fine_target) = rayon::join(
+        || voxel_downsample_weighted(source_m, None, finest_voxel_m),
+        || voxel_downsample_weighted(target_m, None, finest_voxel_m),
+    );
+    // The finest clouds with their raw point counts seed the coarser stages.
+    let ((fine_source, source_counts), (fine_target, target_counts)) = (fine_source?, fine_target?);
+    let (seed_source, seed_target) = (fine_source.clone(), fine_target.clone());
     let finest_downsample_s = seconds_since(&mut clock);
     let plane = config.icp.method == IcpMethod::PointToPlane;
     // The finest target's normals come out of the outlier pass when both run (one shared k-NN pass).
@@ -222,8 +227,11 @@ pub fn register_timed(
         let (source, target) = if finest {
             (fine_source.clone(), fine_target.clone())
         } else {
-            let (s, t) = rayon::join(|| voxel_downsample(source_m, voxel_m), || voxel_downsample(target_m, voxel_m));
-            (s?, t?)
+            let (s, t) = rayon::join(
+                || voxel_downsample_weighted(&seed_source, Some(&source_counts), voxel_m),
+                || voxel_downsample_weighted(&seed_target, Some(&target_counts), voxel_m),
+            );
+            (s?.0, t?.0)
         };
         let downsample_s = seconds_since(&mut clock);
         let needed = config.icp.min_correspondences.max(if plane { config.normals.k_neighbours } else { 3 });
