@@ -29,7 +29,9 @@ struct VisibilityParams {
     // 0 = no occlusion test (depth_bits is not read).
     depth_test: u32,
     point_count: u32,
-    _pad: u32,
+    // 1 = u32 depth bits per pixel (splat_depth); 2 = u64 depth|index keys (splat_depth_index), read
+    // as two u32 words of which the second (the little-endian high word) holds the depth bits.
+    depth_words_per_pixel: u32,
 }
 
 // Keep in sync with src/kernels/project_points.rs (ProjectedPoint, 16 bytes).
@@ -101,7 +103,8 @@ fn visibility_sample(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if (params.depth_test != 0u) {
-        let bits = depth_bits[pixel];
+        let words = max(params.depth_words_per_pixel, 1u);
+        let bits = depth_bits[pixel * words + words - 1u];
         if (bits != EMPTY_DEPTH_BITS) {
             let nearest_m = bitcast<f32>(bits);
             let tolerance_m = params.tolerance_absolute_m + params.tolerance_relative * p.depth_m;

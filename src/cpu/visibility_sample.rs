@@ -45,7 +45,8 @@ fn sample_one(params: &VisibilityParams, p: &ProjectedPoint, depth_bits: &[u32],
         return status_only(STATUS_MASKED);
     }
     if params.depth_test != 0 {
-        let bits = depth_bits.get(pixel).copied().unwrap_or(EMPTY_DEPTH_BITS);
+        let words = params.depth_words_per_pixel.max(1) as usize;
+        let bits = depth_bits.get(pixel * words + words - 1).copied().unwrap_or(EMPTY_DEPTH_BITS);
         if bits != EMPTY_DEPTH_BITS {
             let nearest_m = f32::from_bits(bits);
             let tolerance_m = params.tolerance_absolute_m + params.tolerance_relative * p.depth_m;

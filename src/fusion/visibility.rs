@@ -10,6 +10,7 @@ use crate::cpu;
 use crate::gpu::GpuContext;
 use crate::kernels::project_points::ProjectedPoint;
 use crate::kernels::splat_depth::SplatDepthPipeline;
+use crate::kernels::splat_depth_index::{SplatDepthIndexPipeline, SplatIndexParams};
 use crate::kernels::visibility_sample::{VisibilityParams, VisibilitySample, VisibilitySamplePipeline};
 use crate::{Error, Result};
 
@@ -19,12 +20,21 @@ pub struct SamplingPipelines {
     pub splat: SplatDepthPipeline,
     /// Visibility test + bilinear sample.
     pub visibility: VisibilitySamplePipeline,
+    /// The u64 depth|index splat, where the adapter has 64-bit atomic min (else the u32 splat runs).
+    pub splat_index: Option<SplatDepthIndexPipeline>,
 }
 
 impl SamplingPipelines {
     /// Compile every kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        Ok(Self { splat: SplatDepthPipeline::new(ctx)?, visibility: VisibilitySamplePipeline::new(ctx)? })
+        let splat_index = match SplatDepthIndexPipeline::new(ctx) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                tracing::debug!(error = %e, "u64 depth|index splat unavailable; the u32 splat runs");
+                None
+            }
+        };
+        Ok(Self { splat: SplatDepthPipeline::new(ctx)?, visibility: VisibilitySamplePipeline::new(ctx)?, splat_index })
     }
 }
 
@@ -38,7 +48,7 @@ pub fn visibility_params(image: &LoadedImage, tolerance: &DepthTolerance, depth_
         gain: image.gain,
         depth_test: u32::from(depth_test),
         point_count: 0,
-        _pad: 0,
+        depth_words_per_pixel: 1,
     }
 }
 
@@ -111,14 +121,30 @@ pub fn sample_image(
             projected.len()
         )));
     }
-    let params = visibility_params(image, &options.tolerance, options.depth_test);
+    let mut params = visibility_params(image, &options.tolerance, options.depth_test);
     let tested = &projected[..tested_len];
     match backend {
         SamplingBackend::Gpu { ctx, pipelines, image: image_buffer } => {
             let depth = if options.depth_test {
                 check_splat_inputs(camera, options.splat_radius_px)?;
                 let splat = splat_params(camera, options.splat_radius_px);
-                Some(pipelines.splat.splat_to_buffer(ctx, &splat, projected)?)
+                // The u64 depth|index map where the adapter has 64-bit atomics and it fits a binding:
+                // its depth half equals the u32 map bit for bit (tests/integration/splat_depth_index_backends.rs).
+                match &pipelines.splat_index {
+                    Some(index) if index.fits(camera.width_px, camera.height_px) => {
+                        let keyed = SplatIndexParams {
+                            width_px: splat.width_px,
+                            height_px: splat.height_px,
+                            splat_radius_px: splat.splat_radius_px,
+                            point_count: 0,
+                            first_index: 0,
+                            _pad: [0; 3],
+                        };
+                        params.depth_words_per_pixel = 2;
+                        Some(index.splat_to_buffer(ctx, &keyed, projected)?)
+                    }
+                    _ => Some(pipelines.splat.splat_to_buffer(ctx, &splat, projected)?),
+                }
             } else {
                 None
             };

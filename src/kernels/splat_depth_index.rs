@@ -99,6 +99,25 @@ impl SplatDepthIndexPipeline {
         params: &SplatIndexParams,
         projected: &[ProjectedPoint],
     ) -> Result<Vec<u64>> {
+        let map = self.splat_to_buffer(ctx, params, projected)?;
+        let bytes = read_buffer(&ctx.device, &ctx.queue, &map, map.size())?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+
+    /// Whether a `width_px * height_px` key map fits one storage binding.
+    pub fn fits(&self, width_px: u32, height_px: u32) -> bool {
+        let pixels = u64::from(width_px) * u64::from(height_px);
+        pixels > 0 && pixels * BYTES_PER_PIXEL <= self.max_binding_bytes
+    }
+
+    /// [`Self::dispatch`] without the readback: the key map stays on the device for the next
+    /// kernel (`visibility_sample` reads it with `depth_words_per_pixel` = 2).
+    pub fn splat_to_buffer(
+        &self,
+        ctx: &GpuContext,
+        params: &SplatIndexParams,
+        projected: &[ProjectedPoint],
+    ) -> Result<wgpu::Buffer> {
         let pixels = u64::from(params.width_px) * u64::from(params.height_px);
         let map_bytes = pixels * BYTES_PER_PIXEL;
         if pixels == 0 || map_bytes > self.max_binding_bytes {
@@ -124,7 +143,6 @@ impl SplatDepthIndexPipeline {
             let bind_group = self.kernel.bind(ctx, &[&uniform, &input, &map]);
             self.kernel.dispatch(ctx, &bind_group, (chunk.len() as u32).div_ceil(WORKGROUP_SIZE));
         }
-        let bytes = read_buffer(device, &ctx.queue, &map, map_bytes)?;
-        Ok(bytemuck::pod_collect_to_vec(&bytes))
+        Ok(map)
     }
 }

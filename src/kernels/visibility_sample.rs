@@ -26,7 +26,9 @@ pub struct VisibilityParams {
     pub depth_test: u32,
     /// Points in this dispatch (set per chunk).
     pub point_count: u32,
-    pub _pad: u32,
+    /// 32-bit words per depth-map pixel: 1 = `splat_depth`'s u32 depth bits, 2 = `splat_depth_index`'s
+    /// u64 keys, whose high (second, little-endian) word holds the depth bits.
+    pub depth_words_per_pixel: u32,
 }
 const _: () = assert!(std::mem::size_of::<VisibilityParams>() == 32);
 

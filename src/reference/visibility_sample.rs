@@ -49,7 +49,9 @@ fn sample_one(params: &VisibilityParams, p: &ProjectedPoint, depth_bits: &[u32],
         return none(STATUS_MASKED);
     }
     let mut occlusion_margin_m = None;
-    let stored = depth_bits.get(pixel).copied().unwrap_or(EMPTY_DEPTH_BITS);
+    // u64 keys (2 words per pixel) hold the depth bits in their high, second little-endian word.
+    let words = params.depth_words_per_pixel.max(1) as usize;
+    let stored = depth_bits.get(pixel * words + words - 1).copied().unwrap_or(EMPTY_DEPTH_BITS);
     if params.depth_test != 0 && stored != EMPTY_DEPTH_BITS {
         let nearest = f64::from(f32::from_bits(stored));
         let tolerance = f64::from(params.tolerance_absolute_m) + f64::from(params.tolerance_relative) * depth;

@@ -42,7 +42,7 @@ fn params(gain: f32, depth_test: bool) -> VisibilityParams {
         gain,
         depth_test: u32::from(depth_test),
         point_count: 0,
-        _pad: 0,
+        depth_words_per_pixel: 1,
     }
 }
 
@@ -285,4 +285,33 @@ fn visibility_sample_depth_test_without_a_map_is_an_error() {
     let image = vec![pack_rgba8([1, 2, 3], true); (W * H) as usize];
     let err = pipeline.dispatch_host_maps(&ctx, &params(1.0, true), &[ok(1.0, 1.0, 1.0)], None, &image).unwrap_err();
     assert!(err.to_string().contains("depth"), "{err}");
+}
+
+/// The u64 depth|index map (`splat_depth_index`, 2 words per pixel, depth bits in the high word)
+/// gives the same samples as the u32 map of the same depths, on every backend.
+#[test]
+fn visibility_sample_reads_u64_depth_index_maps_like_u32_maps() {
+    let (ctx, pipeline) = gpu();
+    let s = scene(20_011, 5);
+    // Little-endian u64 keys as u32 words: [point index, depth bits]; empty pixels u64::MAX.
+    let keyed: Vec<u32> = s
+        .depth_bits
+        .iter()
+        .enumerate()
+        .flat_map(|(i, &b)| if b == EMPTY_DEPTH_BITS { [u32::MAX, u32::MAX] } else { [i as u32 * 7 + 3, b] })
+        .collect();
+    let flat = params(1.3, true);
+    let wide = VisibilityParams { depth_words_per_pixel: 2, ..flat };
+    let gpu_flat = pipeline.dispatch_host_maps(&ctx, &flat, &s.points, Some(&s.depth_bits), &s.image).unwrap();
+    let gpu_wide = pipeline.dispatch_host_maps(&ctx, &wide, &s.points, Some(&keyed), &s.image).unwrap();
+    assert_eq!(gpu_flat, gpu_wide, "GPU: u64 map differs from the u32 map");
+    let twin_flat = twin(&flat, &s);
+    let mut twin_wide = vec![VisibilitySample { rgb: [f32::NAN; 3], status: u32::MAX }; s.points.len()];
+    cpu::visibility_sample::visibility_sample(&wide, &s.points, &keyed, &s.image, &mut twin_wide);
+    assert_eq!(twin_flat, twin_wide, "twin: u64 map differs from the u32 map");
+    let ref_flat = reference::visibility_sample::visibility_sample(&flat, &s.points, &s.depth_bits, &s.image);
+    let ref_wide = reference::visibility_sample::visibility_sample(&wide, &s.points, &keyed, &s.image);
+    assert!(ref_flat.iter().zip(&ref_wide).all(|(a, b)| a.status == b.status && a.rgb == b.rgb));
+    let occluded = gpu_wide.iter().filter(|x| x.status == STATUS_OCCLUDED).count();
+    assert!(occluded > 100, "the depth test must bite: {occluded} occluded");
 }
