@@ -10,6 +10,7 @@ mod colorize_backends;
 mod colorize_cli;
 mod colorize_exposure;
 mod colorize_gpu_vs_cpu;
+mod colorize_kitti;
 mod demo_cli;
 mod depth_map_backends;
 mod gpu_context;
