@@ -20,13 +20,7 @@ struct SplatIndexParams {
     _pad2: u32,
 }
 
-// Keep in sync with src/kernels/project_points.rs (ProjectedPoint, 16 bytes).
-struct ProjectedPoint {
-    u_px: f32,
-    v_px: f32,
-    depth_m: f32,
-    code: u32,
-}
+// ProjectedPoint and splat_footprint: shaders/shared/splat_footprint.wgsl (prepended).
 
 @group(0) @binding(0) var<uniform> params: SplatIndexParams;
 @group(0) @binding(1) var<storage, read> projected: array<ProjectedPoint>;
@@ -40,21 +34,10 @@ fn splat_depth_index(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let p = projected[i];
-    if (p.code != 0u || !(p.depth_m > 0.0 && p.depth_m <= 3.4028235e38)) {
-        return;
-    }
-    let cu = i32(floor(p.u_px + 0.5));
-    let cv = i32(floor(p.v_px + 0.5));
-    let r = i32(params.splat_radius_px);
-    let w = i32(params.width_px);
-    let h = i32(params.height_px);
+    let b = splat_footprint(p, params.splat_radius_px, params.width_px, params.height_px);
     let key = (u64(bitcast<u32>(p.depth_m)) << 32u) | u64(params.first_index + i);
-    let y0 = max(cv - r, 0);
-    let y1 = min(cv + r, h - 1);
-    let x0 = max(cu - r, 0);
-    let x1 = min(cu + r, w - 1);
-    for (var y = y0; y <= y1; y = y + 1) {
-        for (var x = x0; x <= x1; x = x + 1) {
+    for (var y = b.z; y <= b.w; y = y + 1) {
+        for (var x = b.x; x <= b.y; x = x + 1) {
             atomicMin(&depth_index[u32(y) * params.width_px + u32(x)], key);
         }
     }

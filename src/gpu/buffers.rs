@@ -72,3 +72,21 @@ pub fn read_mapped(device: &wgpu::Device, staging: &wgpu::Buffer) -> Result<Vec<
     staging.unmap();
     Ok(bytes)
 }
+
+/// Bytes of a `width_px * height_px` per-pixel map of `bytes_per_pixel`, checked to be non-empty
+/// and to fit one storage binding of `max_binding_bytes`; `what` names the map in the error.
+pub fn map_bytes_within_binding(
+    what: &str,
+    width_px: u32,
+    height_px: u32,
+    bytes_per_pixel: u64,
+    max_binding_bytes: u64,
+) -> Result<u64> {
+    let map_bytes = u64::from(width_px) * u64::from(height_px) * bytes_per_pixel;
+    if map_bytes == 0 || map_bytes > max_binding_bytes {
+        return Err(crate::Error::InvalidInput(format!(
+            "{what} {width_px}x{height_px} px needs {map_bytes} bytes; one binding holds 1..={max_binding_bytes} bytes"
+        )));
+    }
+    Ok(map_bytes)
+}

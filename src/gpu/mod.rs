@@ -6,7 +6,8 @@ mod pipeline;
 mod shaders;
 
 pub use buffers::{
-    read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, SENTINEL_BYTE,
+    map_bytes_within_binding, read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel,
+    uniform_buffer, SENTINEL_BYTE,
 };
 pub use context::{AdapterSummary, GpuContext};
 pub use pipeline::ComputeKernel;

@@ -6,8 +6,8 @@ pub const SHADERS: &[(&str, &str)] = &[
     ("icp_reduce_partials", crate::kernels::icp_reduce_partials::WGSL),
     ("nn_voxel_hash", crate::kernels::nn_voxel_hash::WGSL),
     ("project_points", include_str!("../../shaders/project_points.wgsl")),
-    ("splat_depth", include_str!("../../shaders/splat_depth.wgsl")),
-    ("splat_depth_index", include_str!("../../shaders/splat_depth_index.wgsl")),
+    ("splat_depth", crate::kernels::splat_depth::WGSL),
+    ("splat_depth_index", crate::kernels::splat_depth_index::WGSL),
     ("visibility_sample", include_str!("../../shaders/visibility_sample.wgsl")),
 ];
 

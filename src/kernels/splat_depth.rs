@@ -3,10 +3,15 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::gpu::{
-    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+    map_bytes_within_binding, read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer,
+    ComputeKernel, GpuContext,
 };
 use crate::kernels::project_points::{ProjectPointsPipeline, ProjectedPoint};
-use crate::{Error, Result};
+use crate::Result;
+
+/// The kernel's WGSL: the shared splat footprint, then `splat_depth.wgsl`.
+pub const WGSL: &str =
+    concat!(include_str!("../../shaders/shared/splat_footprint.wgsl"), include_str!("../../shaders/splat_depth.wgsl"));
 
 /// Uniform parameters. Keep in sync with shaders/splat_depth.wgsl (SplatParams).
 #[repr(C)]
@@ -76,14 +81,13 @@ impl SplatDepthPipeline {
         params: &SplatParams,
         projected: &[ProjectedPoint],
     ) -> Result<wgpu::Buffer> {
-        let pixels = u64::from(params.width_px) * u64::from(params.height_px);
-        let map_bytes = pixels * BYTES_PER_PIXEL;
-        if pixels == 0 || map_bytes > self.max_binding_bytes {
-            return Err(Error::InvalidInput(format!(
-                "depth map {}x{} px needs {map_bytes} bytes; one binding holds 1..={} bytes",
-                params.width_px, params.height_px, self.max_binding_bytes
-            )));
-        }
+        let map_bytes = map_bytes_within_binding(
+            "depth map",
+            params.width_px,
+            params.height_px,
+            BYTES_PER_PIXEL,
+            self.max_binding_bytes,
+        )?;
         let device = &ctx.device;
         let depth = storage_buffer_with_sentinel(device, "splat_depth map", map_bytes);
         for chunk in projected.chunks(self.max_points_per_dispatch.max(1)) {

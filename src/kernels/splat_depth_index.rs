@@ -4,10 +4,17 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::gpu::{
-    read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
+    map_bytes_within_binding, read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer,
+    ComputeKernel, GpuContext,
 };
 use crate::kernels::project_points::ProjectedPoint;
 use crate::{Error, Result};
+
+/// The kernel's WGSL: the shared splat footprint, then `splat_depth_index.wgsl`.
+pub const WGSL: &str = concat!(
+    include_str!("../../shaders/shared/splat_footprint.wgsl"),
+    include_str!("../../shaders/splat_depth_index.wgsl")
+);
 
 /// Uniform parameters. Keep in sync with shaders/splat_depth_index.wgsl (SplatIndexParams).
 #[repr(C)]
@@ -106,8 +113,7 @@ impl SplatDepthIndexPipeline {
 
     /// Whether a `width_px * height_px` key map fits one storage binding.
     pub fn fits(&self, width_px: u32, height_px: u32) -> bool {
-        let pixels = u64::from(width_px) * u64::from(height_px);
-        pixels > 0 && pixels * BYTES_PER_PIXEL <= self.max_binding_bytes
+        map_bytes_within_binding("", width_px, height_px, BYTES_PER_PIXEL, self.max_binding_bytes).is_ok()
     }
 
     /// [`Self::dispatch`] without the readback: the key map stays on the device for the next
@@ -118,14 +124,13 @@ impl SplatDepthIndexPipeline {
         params: &SplatIndexParams,
         projected: &[ProjectedPoint],
     ) -> Result<wgpu::Buffer> {
-        let pixels = u64::from(params.width_px) * u64::from(params.height_px);
-        let map_bytes = pixels * BYTES_PER_PIXEL;
-        if pixels == 0 || map_bytes > self.max_binding_bytes {
-            return Err(Error::InvalidInput(format!(
-                "depth-index map {}x{} px needs {map_bytes} bytes; one binding holds 1..={} bytes",
-                params.width_px, params.height_px, self.max_binding_bytes
-            )));
-        }
+        let map_bytes = map_bytes_within_binding(
+            "depth-index map",
+            params.width_px,
+            params.height_px,
+            BYTES_PER_PIXEL,
+            self.max_binding_bytes,
+        )?;
         // Index u32::MAX is the empty key's low half; every real index must stay below it.
         if projected.len() >= u32::MAX as usize {
             return Err(Error::InvalidInput(format!("{} points: indices must fit below u32::MAX", projected.len())));
