@@ -27,18 +27,31 @@ pub fn empty_depth_bits(params: &SplatParams) -> Vec<AtomicU32> {
     (0..pixels).map(|_| AtomicU32::new(EMPTY_DEPTH_BITS)).collect()
 }
 
-fn splat_one(params: &SplatParams, p: &ProjectedPoint, depth_bits: &[AtomicU32]) {
+/// Twin of shaders/shared/splat_footprint.wgsl: the inclusive pixel box `(x0, x1, y0, y1)` of the
+/// `(2r+1)^2` square around the pixel nearest `(u, v)`, clipped to the `w x h` map; None for a
+/// point with a projection code or a depth that is not positive and finite.
+pub fn splat_footprint(p: &ProjectedPoint, radius_px: u32, width_px: u32, height_px: u32) -> Option<[i32; 4]> {
     if p.code != 0 || !(p.depth_m > 0.0 && p.depth_m <= f32::MAX) {
-        return;
+        return None;
     }
     // `as i32` saturates where WGSL's i32() clamps: same result for any pixel that can be in range.
     let cu = (p.u_px + 0.5).floor() as i32;
     let cv = (p.v_px + 0.5).floor() as i32;
-    let r = params.splat_radius_px as i32;
-    let (w, h) = (params.width_px as i32, params.height_px as i32);
+    let r = radius_px as i32;
+    let (w, h) = (width_px as i32, height_px as i32);
+    Some([
+        cu.saturating_sub(r).max(0),
+        cu.saturating_add(r).min(w - 1),
+        cv.saturating_sub(r).max(0),
+        cv.saturating_add(r).min(h - 1),
+    ])
+}
+
+fn splat_one(params: &SplatParams, p: &ProjectedPoint, depth_bits: &[AtomicU32]) {
+    let Some([x0, x1, y0, y1]) = splat_footprint(p, params.splat_radius_px, params.width_px, params.height_px) else {
+        return;
+    };
     let bits = p.depth_m.to_bits();
-    let (y0, y1) = ((cv.saturating_sub(r)).max(0), (cv.saturating_add(r)).min(h - 1));
-    let (x0, x1) = ((cu.saturating_sub(r)).max(0), (cu.saturating_add(r)).min(w - 1));
     for y in y0..=y1 {
         let row = y as usize * params.width_px as usize;
         for x in x0..=x1 {

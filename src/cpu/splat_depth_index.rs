@@ -4,6 +4,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
+use super::splat_depth::splat_footprint;
 use crate::kernels::project_points::ProjectedPoint;
 use crate::kernels::splat_depth_index::{depth_index_key, SplatIndexParams, EMPTY_DEPTH_INDEX};
 
@@ -29,17 +30,10 @@ pub fn empty_depth_index(params: &SplatIndexParams) -> Vec<AtomicU64> {
 }
 
 fn splat_one(params: &SplatIndexParams, p: &ProjectedPoint, index: u32, keys: &[AtomicU64]) {
-    if p.code != 0 || !(p.depth_m > 0.0 && p.depth_m <= f32::MAX) {
+    let Some([x0, x1, y0, y1]) = splat_footprint(p, params.splat_radius_px, params.width_px, params.height_px) else {
         return;
-    }
-    // `as i32` saturates where WGSL's i32() clamps: same result for any pixel that can be in range.
-    let cu = (p.u_px + 0.5).floor() as i32;
-    let cv = (p.v_px + 0.5).floor() as i32;
-    let r = params.splat_radius_px as i32;
-    let (w, h) = (params.width_px as i32, params.height_px as i32);
+    };
     let key = depth_index_key(p.depth_m, index);
-    let (y0, y1) = ((cv.saturating_sub(r)).max(0), (cv.saturating_add(r)).min(h - 1));
-    let (x0, x1) = ((cu.saturating_sub(r)).max(0), (cu.saturating_add(r)).min(w - 1));
     for y in y0..=y1 {
         let row = y as usize * params.width_px as usize;
         for x in x0..=x1 {

@@ -1,5 +1,6 @@
 //! Multi-scale ICP: coarse-to-fine voxel sizes, each with its own correspondence distance.
 
+use std::borrow::Cow;
 use std::time::Instant;
 
 use glam::DVec3;
@@ -185,35 +186,35 @@ pub fn register_timed(
         || voxel_downsample_weighted(source_m, None, finest_voxel_m),
         || voxel_downsample_weighted(target_m, None, finest_voxel_m),
     );
-    // The finest clouds with their raw point counts seed the coarser stages.
-    let ((fine_source, source_counts), (fine_target, target_counts)) = (fine_source?, fine_target?);
-    let (seed_source, seed_target) = (fine_source.clone(), fine_target.clone());
+    // The finest clouds with their raw point counts seed the coarser stages; the cleaned finest clouds
+    // borrow them where no outlier pass ran.
+    let ((seed_source, source_counts), (seed_target, target_counts)) = (fine_source?, fine_target?);
     let finest_downsample_s = seconds_since(&mut clock);
     let plane = config.icp.method == IcpMethod::PointToPlane;
     // The finest target's normals come out of the outlier pass when both run (one shared k-NN pass).
     let mut fine_normals = None;
-    let (fine_source, fine_target) = match &config.outliers {
+    let (fine_source, fine_target): (Cow<[DVec3]>, Cow<[DVec3]>) = match &config.outliers {
         Some(o) => {
             let (s, t) = rayon::join(
-                || {
+                || -> Result<Cow<[DVec3]>> {
                     if config.outliers_on_source {
-                        remove_statistical_outliers(&fine_source, o)
+                        Ok(Cow::Owned(remove_statistical_outliers(&seed_source, o)?))
                     } else {
-                        Ok(fine_source.clone())
+                        Ok(Cow::Borrowed(&seed_source))
                     }
                 },
-                || -> Result<Vec<DVec3>> {
+                || -> Result<Cow<[DVec3]>> {
                     if !plane {
-                        return remove_statistical_outliers(&fine_target, o);
+                        return Ok(Cow::Owned(remove_statistical_outliers(&seed_target, o)?));
                     }
-                    let (kept, normals) = remove_outliers_with_normals(&fine_target, o, &config.normals)?;
+                    let (kept, normals) = remove_outliers_with_normals(&seed_target, o, &config.normals)?;
                     fine_normals = Some(normals);
-                    Ok(kept)
+                    Ok(Cow::Owned(kept))
                 },
             );
             (s?, t?)
         }
-        None => (fine_source, fine_target),
+        None => (Cow::Borrowed(seed_source.as_slice()), Cow::Borrowed(seed_target.as_slice())),
     };
     if plane && fine_normals.is_none() {
         fine_normals = Some(estimate_normals(&fine_target, &config.normals)?);
@@ -225,7 +226,7 @@ pub fn register_timed(
         let voxel_m = config.voxel_m * scale;
         let finest = voxel_m == finest_voxel_m;
         let (source, target) = if finest {
-            (fine_source.clone(), fine_target.clone())
+            (fine_source.to_vec(), fine_target.to_vec())
         } else {
             let (s, t) = rayon::join(
                 || voxel_downsample_weighted(&seed_source, Some(&source_counts), voxel_m),

@@ -10,11 +10,14 @@ use super::snapshots::{render_error, save_png};
 use crate::fusion::colorize::IMAGE_ID_FIELD;
 use crate::fusion::colorize_blend::UNCOLOURED_IMAGE_ID;
 use crate::gpu::GpuContext;
-use crate::io::{read_point_cloud, ExtraValues};
+use crate::io::{open_point_cloud, ExtraValues};
 use crate::{Error, Result};
 
 /// Drawn colour of points no image saw.
 pub const UNCOLOURED_GREY: [u8; 3] = [70, 70, 70];
+
+/// Points read per chunk.
+const CHUNK_POINTS: usize = 1 << 20;
 
 /// What [`render_coloured_view`] drew.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -35,30 +38,38 @@ pub fn render_coloured_view(
     size_px: [u32; 2],
     stride: usize,
 ) -> Result<ColouredView> {
-    let cloud = read_point_cloud(coloured_las)?;
-    let rgb = cloud.rgb_u16.as_ref().ok_or_else(|| Error::format(coloured_las, None, "no RGB in the file"))?;
-    let ids = cloud.extra.iter().find(|f| f.name == IMAGE_ID_FIELD).and_then(|f| match &f.values {
-        ExtraValues::U32(v) => Some(v),
-        _ => None,
-    });
-    if cloud.positions_m.is_empty() {
+    // Streamed chunk by chunk: memory holds the drawn points only, not the whole file.
+    let mut reader = open_point_cloud(coloured_las)?;
+    let (mut kept_m, mut colours, mut uncoloured, mut seen_points) = (Vec::new(), Vec::new(), 0, 0usize);
+    // Framed on the coloured points (the cameras' reach), not on the LiDAR's far scan rings.
+    let empty = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    let (mut framed, mut all) = (empty, empty);
+    while let Some(chunk) = reader.next_chunk(CHUNK_POINTS)? {
+        let rgb = chunk.rgb_u16.as_ref().ok_or_else(|| Error::format(coloured_las, None, "no RGB in the file"))?;
+        let ids = chunk.extra.iter().find(|f| f.name == IMAGE_ID_FIELD).and_then(|f| match &f.values {
+            ExtraValues::U32(v) => Some(v),
+            _ => None,
+        });
+        for (i, &p) in chunk.positions_m.iter().enumerate() {
+            let coloured = ids.is_none_or(|v| v[i] != UNCOLOURED_IMAGE_ID);
+            all = (all.0.min(p), all.1.max(p));
+            if coloured {
+                framed = (framed.0.min(p), framed.1.max(p));
+            }
+            if (seen_points + i) % stride.max(1) == 0 {
+                kept_m.push(p);
+                uncoloured += usize::from(!coloured);
+                colours.push(if coloured { rgb[i].map(|c| (c >> 8) as u8) } else { UNCOLOURED_GREY });
+            }
+        }
+        seen_points += chunk.len();
+    }
+    if seen_points == 0 {
         return Err(Error::InvalidInput(format!("{}: no points to draw", coloured_las.display())));
     }
-    // Framed on the coloured points (the cameras' reach), not on the LiDAR's far scan rings.
-    let coloured = |i: usize| ids.is_none_or(|v| v[i] != UNCOLOURED_IMAGE_ID);
-    let framed = (0..cloud.len()).filter(|&i| coloured(i)).map(|i| cloud.positions_m[i]);
-    let (mut lo, mut hi) = framed.fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| (a.min(p), b.max(p)));
-    if !(lo.is_finite() && hi.is_finite()) {
-        (lo, hi) = cloud.positions_m.iter().fold((lo, hi), |(a, b), p| (a.min(*p), b.max(*p)));
-    }
+    let (lo, hi) = if framed.0.is_finite() && framed.1.is_finite() { framed } else { all };
     let centre = (lo + hi) * 0.5;
-    let (mut positions, mut colours, mut uncoloured) = (Vec::new(), Vec::new(), 0);
-    for i in (0..cloud.len()).step_by(stride.max(1)) {
-        positions.push((cloud.positions_m[i] - centre).as_vec3().to_array());
-        let seen = coloured(i);
-        uncoloured += usize::from(!seen);
-        colours.push(if seen { rgb[i].map(|c| (c >> 8) as u8) } else { UNCOLOURED_GREY });
-    }
+    let positions: Vec<[f32; 3]> = kept_m.iter().map(|&p| (p - centre).as_vec3().to_array()).collect();
     // Eye behind the near end of the long axis, raised, looking at the centre.
     let extent = (hi - lo).as_vec3();
     let along = if extent.x >= extent.y { Vec3::X } else { Vec3::Y };
