@@ -2,18 +2,15 @@
 //! (Horn), with an automatic fallback to point-to-point when the target's normals are not usable.
 
 use glam::{DQuat, DVec3};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub(crate) use super::gather::{Accumulate, CpuSums, IterationSums};
 use super::linalg::{horn_rotation, rotation_from_rotvec, solve_psd, symmetric_eigen};
 use super::sums::Sums;
 use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
 use super::RegistrationResult;
 use crate::geometry::Pose;
 use crate::{Error, Result};
-
-/// Source points per rayon task; partial sums are combined in chunk order (deterministic).
-const CHUNK_POINTS: usize = 2048;
 
 /// The error metric of ICP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -52,8 +49,8 @@ impl Default for IcpConfig {
         Self {
             method: IcpMethod::PointToPlane,
             max_iterations: 50,
-            convergence_translation_m: 1e-5,
-            convergence_rotation_rad: 1e-6,
+            convergence_translation_m: 1e-4,
+            convergence_rotation_rad: 1e-5,
             huber_delta_m: None,
             min_correspondences: 10,
             min_valid_normal_fraction: 0.5,
@@ -110,147 +107,6 @@ impl IcpTarget {
     }
 }
 
-fn huber_weight(residual_m: f64, delta_m: Option<f64>) -> f64 {
-    // IRLS weight of the Huber loss: 1 inside the threshold, delta / |r| outside.
-    match delta_m {
-        Some(d) if residual_m.abs() > d => d / residual_m.abs(),
-        _ => 1.0,
-    }
-}
-
-/// What [`gather`] accumulates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Accumulate {
-    /// Point-to-plane normal equations.
-    Plane,
-    /// Horn's sums only (a point-to-point iteration).
-    Horn,
-    /// Horn's sums and the point-to-point `J^T J` (the final degeneracy check).
-    HornAndJtj,
-}
-
-/// Add one correspondence `p_t -> index` to `s`.
-#[inline]
-fn accumulate(
-    s: &mut Sums,
-    target: &IcpTarget,
-    p_t: DVec3,
-    index: u32,
-    anchor_m: DVec3,
-    mode: Accumulate,
-    huber: Option<f64>,
-) {
-    let q = target.points_m[index as usize];
-    let normal = target.normals[index as usize];
-    if mode == Accumulate::Plane && normal.is_none() {
-        return;
-    }
-    let p_rel = p_t - anchor_m;
-    // f64 distance whatever the backend (the GPU's f32 answer only picks the index).
-    let distance_sq_m2 = (p_t - q).length_squared();
-    s.count += 1;
-    s.sum_sq_m2 += distance_sq_m2;
-    match (mode, normal) {
-        (Accumulate::Plane, Some(n)) => {
-            // Point-to-plane residual r = n . (T p - q); d r / d(omega, v) = [(p - a) x n, n].
-            let r = n.dot(p_t - q);
-            let w = huber_weight(r, huber);
-            s.weight += w;
-            s.add_row(p_rel, n, r, w);
-        }
-        _ => {
-            let w = huber_weight(distance_sq_m2.sqrt(), huber);
-            s.weight += w;
-            s.add_pair(p_rel, q - anchor_m, w);
-            if mode == Accumulate::HornAndJtj {
-                // Point-to-point rows J_k = [(p - a) x e_k, e_k], k = x, y, z (for J^T J only).
-                for (k, e) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
-                    s.add_row(p_rel, e, (p_t - q)[k], w);
-                }
-            }
-        }
-    }
-}
-
-/// Correspondences and sums at `pose`, linearised about `anchor_m`.
-fn gather(
-    source_m: &[DVec3],
-    target: &IcpTarget,
-    nn: &dyn NearestNeighbours,
-    pose: &Pose,
-    anchor_m: DVec3,
-    mode: Accumulate,
-    huber: Option<f64>,
-) -> Result<Sums> {
-    let partials: Vec<Sums> = match nn.as_voxel_hash() {
-        // CPU grid: transform, query and accumulate in one pass per chunk (no per-iteration buffers).
-        Some(grid) => source_m
-            .par_chunks(CHUNK_POINTS)
-            .map(|chunk| {
-                let mut s = Sums::default();
-                for &p in chunk {
-                    let p_t = pose.transform_point(p);
-                    if let Some(hit) = grid.nearest(p_t) {
-                        accumulate(&mut s, target, p_t, hit.index, anchor_m, mode, huber);
-                    }
-                }
-                s
-            })
-            .collect(),
-        None => {
-            let moved_m: Vec<DVec3> = source_m.par_iter().map(|&p| pose.transform_point(p)).collect();
-            let hits = nn.nearest_indices(&moved_m)?;
-            if hits.len() != moved_m.len() {
-                return Err(Error::Gpu(format!("{} neighbour answers for {} queries", hits.len(), moved_m.len())));
-            }
-            moved_m
-                .par_chunks(CHUNK_POINTS)
-                .zip(hits.par_chunks(CHUNK_POINTS))
-                .map(|(chunk, chunk_hits)| {
-                    let mut s = Sums::default();
-                    for (&p_t, &hit) in chunk.iter().zip(chunk_hits) {
-                        if let Some(index) = hit {
-                            accumulate(&mut s, target, p_t, index, anchor_m, mode, huber);
-                        }
-                    }
-                    s
-                })
-                .collect()
-        }
-    };
-    // Chunk order, whatever the thread count.
-    let mut total = Sums::default();
-    for p in &partials {
-        total.add(p);
-    }
-    Ok(total)
-}
-
-/// Where an iteration's correspondences and sums come from: [`CpuSums`] or the GPU-resident
-/// `icp_reduce` (`registration::gpu_icp`). `anchor_m` is always `pose * centroid(source)`.
-pub(crate) trait IterationSums {
-    fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums>;
-
-    /// The smallest step `(metres, radians)` the sums resolve; convergence thresholds below it are
-    /// raised to it (0 for f64 sums).
-    fn resolution(&self) -> (f64, f64) {
-        (0.0, 0.0)
-    }
-}
-
-/// [`gather`] on the CPU with any nearest-neighbour backend.
-pub(crate) struct CpuSums<'a> {
-    pub source_m: &'a [DVec3],
-    pub target: &'a IcpTarget,
-    pub nn: &'a dyn NearestNeighbours,
-}
-
-impl IterationSums for CpuSums<'_> {
-    fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums> {
-        gather(self.source_m, self.target, self.nn, pose, anchor_m, mode, huber_delta_m)
-    }
-}
-
 /// The step `delta` (applied as `delta * pose`) from the sums, both metrics.
 fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
     let (rotation, translation_about_anchor) = if plane {
@@ -293,18 +149,20 @@ pub fn icp_with(
     target_from_source_init: Pose,
     config: &IcpConfig,
 ) -> Result<RegistrationResult> {
-    let backend = CpuSums { source_m, target, nn };
+    let backend = CpuSums::new(source_m, target, nn);
     let descent = descend(source_m, target, &backend, target_from_source_init, config)?;
     summarise(source_m, &backend, &descent, config)
 }
 
 /// The iterations of one ICP run, before the final fitness / degeneracy pass.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct Descent {
     pub target_from_source: Pose,
     pub iterations: usize,
     pub converged: bool,
     pub method: IcpMethod,
+    /// The last iteration's sums, taken at the pose before its step.
+    pub last_sums: Option<Sums>,
 }
 
 /// Iterate ICP from `target_from_source_init` until converged or out of iterations.
@@ -339,6 +197,7 @@ pub(crate) fn descend(
     let mut pose = target_from_source_init;
     let mut converged = false;
     let mut iterations = 0;
+    let mut last_sums = None;
     while iterations < config.max_iterations {
         let anchor_m = pose.transform_point(centroid_m);
         let sums = backend.sums(&pose, anchor_m, mode, config.huber_delta_m)?;
@@ -351,6 +210,7 @@ pub(crate) fn descend(
             )));
         }
         let delta = step(&sums, anchor_m, plane);
+        last_sums = Some(sums);
         let next = delta * pose;
         if !next.is_finite() {
             return Err(Error::Degenerate(format!("non-finite ICP step at iteration {iterations}")));
@@ -358,20 +218,31 @@ pub(crate) fn descend(
         pose = next;
         iterations += 1;
         let moved_m = (delta.transform_point(anchor_m) - anchor_m).length();
-        tracing::trace!(iterations, moved_m, correspondences = sums.count, "ICP step");
+        tracing::trace!(
+            iterations,
+            moved_m,
+            rotated_rad = delta.rotation.angle_between(DQuat::IDENTITY),
+            correspondences = sums.count,
+            "ICP step"
+        );
         if moved_m < converged_m && delta.rotation.angle_between(DQuat::IDENTITY) < converged_rad {
             converged = true;
             break;
         }
     }
-    Ok(Descent { target_from_source: pose, iterations, converged, method })
+    Ok(Descent { target_from_source: pose, iterations, converged, method, last_sums })
 }
 
 pub(crate) fn centroid(points_m: &[DVec3]) -> DVec3 {
     points_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / points_m.len() as f64
 }
 
-/// Fitness, RMSE and degeneracy at the pose `descent` ended on.
+/// Fitness, RMSE and degeneracy of the result of `descent`.
+///
+/// A converged point-to-plane descent without a robust kernel reports them from its last iteration's
+/// sums, taken at the pose before the final step, which moved the source by less than the
+/// convergence thresholds (correspondences and `J^T J` change by far less than their meaning);
+/// otherwise one more pass evaluates them at the final pose.
 pub(crate) fn summarise(
     source_m: &[DVec3],
     backend: &dyn IterationSums,
@@ -379,9 +250,16 @@ pub(crate) fn summarise(
     config: &IcpConfig,
 ) -> Result<RegistrationResult> {
     let pose = descent.target_from_source;
-    let anchor_m = pose.transform_point(centroid(source_m));
-    let mode = if descent.method == IcpMethod::PointToPlane { Accumulate::Plane } else { Accumulate::HornAndJtj };
-    let last = backend.sums(&pose, anchor_m, mode, None)?;
+    let plane = descent.method == IcpMethod::PointToPlane;
+    let reusable = descent.last_sums.filter(|_| descent.converged && plane && config.huber_delta_m.is_none());
+    let last = match reusable {
+        Some(sums) => sums,
+        None => {
+            let anchor_m = pose.transform_point(centroid(source_m));
+            let mode = if plane { Accumulate::Plane } else { Accumulate::HornAndJtj };
+            backend.sums(&pose, anchor_m, mode, None)?
+        }
+    };
     let (values, _) = symmetric_eigen(&last.jtj());
     let degenerate = values[0].is_nan() || values[0] <= config.degenerate_eigen_ratio * values[5].max(0.0);
     Ok(RegistrationResult {

@@ -1,7 +1,9 @@
 //! Scan registration: voxel grid, outlier removal, normals, voxel-hash nearest neighbours and
 //! multi-scale ICP (kept KISS-ICP sized).
 
+mod correspondence_cache;
 pub mod eigen3;
+mod gather;
 pub mod gpu_icp;
 pub mod gpu_nn;
 pub mod icp;

@@ -1,6 +1,5 @@
 //! Multi-scale ICP: coarse-to-fine voxel sizes, each with its own correspondence distance.
 
-use std::borrow::Cow;
 use std::time::Instant;
 
 use glam::DVec3;
@@ -9,9 +8,8 @@ use serde::Serialize;
 use super::gpu_icp::GpuIcpStage;
 use super::icp::{descend, summarise, CpuSums, IcpConfig, IcpTarget, IterationSums};
 use super::normals::{estimate_normals, NormalConfig};
-use super::outliers::{remove_outliers_with_normals, remove_statistical_outliers, OutlierConfig};
-use super::voxel::voxel_downsample_weighted;
-use super::voxel_hash::VoxelHashGrid;
+use super::outliers::{remove_outliers_with_normals, statistical_inliers, OutlierConfig};
+use super::voxel::{voxel_downsample_weighted, voxel_downsample_with_normals};
 use super::{IcpMethod, RegistrationResult};
 use crate::geometry::Pose;
 use crate::gpu::GpuContext;
@@ -29,8 +27,10 @@ pub struct MultiScaleConfig {
     pub correspondence_per_voxel: f64,
     /// ICP options shared by every stage (the last stage's convergence thresholds as given).
     pub icp: IcpConfig,
-    /// Every stage but the last stops once its step moves the source centroid less than this, metres...
-    pub coarse_convergence_translation_m: f64,
+    /// Every stage but the last stops once its step moves the source centroid less than this
+    /// fraction of the stage's voxel edge (a coarse stage only seeds the next one, whose
+    /// correspondence distance is several of its own voxels)...
+    pub coarse_convergence_per_voxel: f64,
     /// ...and rotates less than this, radians (a coarse stage only seeds the next one).
     pub coarse_convergence_rotation_rad: f64,
     /// Target normal estimation (point-to-plane only).
@@ -51,7 +51,7 @@ impl Default for MultiScaleConfig {
             scales: vec![2.5, 1.5, 1.0],
             correspondence_per_voxel: 3.0,
             icp: IcpConfig::default(),
-            coarse_convergence_translation_m: 1e-3,
+            coarse_convergence_per_voxel: 0.01,
             coarse_convergence_rotation_rad: 1e-3,
             normals: NormalConfig::default(),
             outliers: Some(OutlierConfig::default()),
@@ -65,11 +65,9 @@ impl Default for MultiScaleConfig {
 pub struct StageTimings {
     /// The stage's voxel edge, metres.
     pub voxel_m: f64,
-    /// Downsampling both raw clouds (0 at the finest stage, which reuses the finest clouds).
+    /// Downsampling the finest clouds to this stage's voxels, target normals averaged along (0 at
+    /// the finest stage, which reuses the finest clouds).
     pub downsample_s: f64,
-    /// Target normals (0 for point-to-point and at the finest stage, whose normals are computed with
-    /// the outliers; a coarse stage looks up the finest normals).
-    pub normals_s: f64,
     /// Building the target's voxel hash (and uploading it, on the GPU).
     pub index_s: f64,
     /// The ICP iterations.
@@ -85,10 +83,9 @@ pub struct RegistrationTimings {
     pub preprocess_s: f64,
     /// All stages' ICP iterations plus the final fitness / degeneracy pass.
     pub icp_s: f64,
-    /// Finest downsampling of both raw clouds.
-    pub finest_downsample_s: f64,
-    /// Statistical outlier removal of the finest clouds (with the finest target normals, when shared).
-    pub outliers_s: f64,
+    /// The finest clouds: both raw clouds downsampled, the target cleaned of outliers and given its
+    /// normals (one parallel pass per cloud).
+    pub finest_s: f64,
     /// Per stage, coarse to fine.
     pub stages: Vec<StageTimings>,
 }
@@ -134,27 +131,74 @@ fn seconds_since(start: &mut Instant) -> f64 {
 
 /// One stage's clouds, ready for ICP.
 struct Stage<'a> {
+    voxel_m: f64,
     source_m: Vec<DVec3>,
     target: IcpTarget,
     gpu_icp: Option<GpuIcpStage<'a>>,
 }
 
-/// A coarse stage's target normals: each point takes the normal of the nearest finest-stage target
-/// point within the stage's voxel edge (None when there is none). One voxel-hash query per point
-/// instead of a k-NN search and a PCA; a coarse stage only seeds the next one, and the finest
-/// normals are the ones the result rests on.
-fn normals_from_finest(
-    coarse_m: &[DVec3],
-    fine_m: &[DVec3],
-    fine_normals: &[Option<DVec3>],
+/// A finest-stage cloud with the raw point count of each point (the weights of the coarser stages'
+/// downsampling) and, for a point-to-plane target, its normals.
+struct FineCloud {
+    points_m: Vec<DVec3>,
+    counts: Vec<u32>,
+    normals: Option<Vec<Option<DVec3>>>,
+}
+
+impl FineCloud {
+    /// Keep the points at `kept` (ascending indices).
+    fn keep(self, kept: &[u32], normals: Option<Vec<Option<DVec3>>>) -> Self {
+        Self {
+            points_m: kept.iter().map(|&i| self.points_m[i as usize]).collect(),
+            counts: kept.iter().map(|&i| self.counts[i as usize]).collect(),
+            normals,
+        }
+    }
+}
+
+/// The finest source and target: downsampled, the target (and the source with
+/// `outliers_on_source`) cleaned of outliers, the target's normals for point-to-plane.
+fn finest_clouds(
+    source_m: &[DVec3],
+    target_m: &[DVec3],
     voxel_m: f64,
-) -> Result<Vec<Option<DVec3>>> {
-    let grid = VoxelHashGrid::new(fine_m, voxel_m)?;
-    Ok(grid
-        .nearest_all(coarse_m)
-        .into_iter()
-        .map(|hit| hit.and_then(|h| fine_normals.get(h.index as usize).copied().flatten()))
-        .collect())
+    config: &MultiScaleConfig,
+) -> Result<(FineCloud, FineCloud)> {
+    let plane = config.icp.method == IcpMethod::PointToPlane;
+    let downsample = |points_m: &[DVec3]| -> Result<FineCloud> {
+        let (points_m, counts) = voxel_downsample_weighted(points_m, None, voxel_m)?;
+        Ok(FineCloud { points_m, counts, normals: None })
+    };
+    let clean_source = |cloud: FineCloud| -> Result<FineCloud> {
+        match &config.outliers {
+            Some(o) if config.outliers_on_source => {
+                let kept = statistical_inliers(&cloud.points_m, o)?;
+                Ok(cloud.keep(&kept, None))
+            }
+            _ => Ok(cloud),
+        }
+    };
+    // The target's normals come out of the outlier pass when both run (one shared k-NN pass).
+    let clean_target = |cloud: FineCloud| -> Result<FineCloud> {
+        match (&config.outliers, plane) {
+            (Some(o), true) => {
+                let cleaned = remove_outliers_with_normals(&cloud.points_m, o, &config.normals)?;
+                Ok(cloud.keep(&cleaned.kept_indices, Some(cleaned.normals)))
+            }
+            (Some(o), false) => {
+                let kept = statistical_inliers(&cloud.points_m, o)?;
+                Ok(cloud.keep(&kept, None))
+            }
+            (None, true) => {
+                let normals = estimate_normals(&cloud.points_m, &config.normals)?;
+                Ok(FineCloud { normals: Some(normals), ..cloud })
+            }
+            (None, false) => Ok(cloud),
+        }
+    };
+    let (source, target) =
+        rayon::join(|| downsample(source_m).and_then(clean_source), || downsample(target_m).and_then(clean_target));
+    Ok((source?, target?))
 }
 
 /// [`register_on`], also reporting where the time went.
@@ -182,57 +226,36 @@ pub fn register_timed(
     // finest centroids weighted by their raw point counts (the raw centroid where voxels nest, close to
     // it elsewhere): unweighted centroids of centroids once made the 2.5x stage cycle without converging.
     let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
-    let (fine_source, fine_target) = rayon::join(
-        || voxel_downsample_weighted(source_m, None, finest_voxel_m),
-        || voxel_downsample_weighted(target_m, None, finest_voxel_m),
-    );
-    // The finest clouds with their raw point counts seed the coarser stages; the cleaned finest clouds
-    // borrow them where no outlier pass ran.
-    let ((seed_source, source_counts), (seed_target, target_counts)) = (fine_source?, fine_target?);
-    let finest_downsample_s = seconds_since(&mut clock);
+    // The finest clouds are cut, cleaned and given normals once. Coarser stages downsample them
+    // weighted by their raw point counts (the raw centroid where voxels nest, close to it elsewhere:
+    // unweighted centroids of centroids once made the 2.5x stage cycle without converging), and a
+    // coarse target's normals are the count-weighted mean of its fine points' normals.
+    let (fine_source, fine_target) = finest_clouds(source_m, target_m, finest_voxel_m, config)?;
     let plane = config.icp.method == IcpMethod::PointToPlane;
-    // The finest target's normals come out of the outlier pass when both run (one shared k-NN pass).
-    let mut fine_normals = None;
-    let (fine_source, fine_target): (Cow<[DVec3]>, Cow<[DVec3]>) = match &config.outliers {
-        Some(o) => {
-            let (s, t) = rayon::join(
-                || -> Result<Cow<[DVec3]>> {
-                    if config.outliers_on_source {
-                        Ok(Cow::Owned(remove_statistical_outliers(&seed_source, o)?))
-                    } else {
-                        Ok(Cow::Borrowed(&seed_source))
-                    }
-                },
-                || -> Result<Cow<[DVec3]>> {
-                    if !plane {
-                        return Ok(Cow::Owned(remove_statistical_outliers(&seed_target, o)?));
-                    }
-                    let (kept, normals) = remove_outliers_with_normals(&seed_target, o, &config.normals)?;
-                    fine_normals = Some(normals);
-                    Ok(Cow::Owned(kept))
-                },
-            );
-            (s?, t?)
-        }
-        None => (Cow::Borrowed(seed_source.as_slice()), Cow::Borrowed(seed_target.as_slice())),
-    };
-    if plane && fine_normals.is_none() {
-        fine_normals = Some(estimate_normals(&fine_target, &config.normals)?);
-    }
-    let outliers_s = seconds_since(&mut clock);
+    let finest_s = seconds_since(&mut clock);
     let mut stages = Vec::with_capacity(config.scales.len());
     let mut stage_timings = Vec::with_capacity(config.scales.len());
     for &scale in &config.scales {
         let voxel_m = config.voxel_m * scale;
         let finest = voxel_m == finest_voxel_m;
-        let (source, target) = if finest {
-            (fine_source.to_vec(), fine_target.to_vec())
+        let (source, (target, normals)) = if finest {
+            (
+                fine_source.points_m.clone(),
+                (fine_target.points_m.clone(), fine_target.normals.clone().unwrap_or_default()),
+            )
         } else {
             let (s, t) = rayon::join(
-                || voxel_downsample_weighted(&seed_source, Some(&source_counts), voxel_m),
-                || voxel_downsample_weighted(&seed_target, Some(&target_counts), voxel_m),
+                || voxel_downsample_weighted(&fine_source.points_m, Some(&fine_source.counts), voxel_m),
+                || match &fine_target.normals {
+                    Some(n) => {
+                        voxel_downsample_with_normals(&fine_target.points_m, Some(&fine_target.counts), n, voxel_m)
+                            .map(|d| (d.points_m, d.normals))
+                    }
+                    None => voxel_downsample_weighted(&fine_target.points_m, Some(&fine_target.counts), voxel_m)
+                        .map(|d| (d.0, Vec::new())),
+                },
             );
-            (s?.0, t?.0)
+            (s?.0, t?)
         };
         let downsample_s = seconds_since(&mut clock);
         let needed = config.icp.min_correspondences.max(if plane { config.normals.k_neighbours } else { 3 });
@@ -243,21 +266,14 @@ pub fn register_timed(
                 target.len()
             )));
         }
-        let normals = match (&fine_normals, plane) {
-            (Some(n), true) if finest => n.clone(),
-            (Some(n), true) => normals_from_finest(&target, &fine_target, n, voxel_m)?,
-            (None, true) => estimate_normals(&target, &config.normals)?,
-            (_, false) => Vec::new(),
-        };
-        let normals_s = seconds_since(&mut clock);
         let indexed = IcpTarget::new(target, normals, config.correspondence_per_voxel * voxel_m)?;
         let gpu_icp = match (gpu, &pipeline) {
             (Some(ctx), Some(p)) => Some(GpuIcpStage::new(ctx, p, &source, &indexed)?),
             _ => None,
         };
         let index_s = seconds_since(&mut clock);
-        stages.push(Stage { source_m: source, target: indexed, gpu_icp });
-        stage_timings.push(StageTimings { voxel_m, downsample_s, normals_s, index_s, icp_s: 0.0, iterations: 0 });
+        stages.push(Stage { voxel_m, source_m: source, target: indexed, gpu_icp });
+        stage_timings.push(StageTimings { voxel_m, downsample_s, index_s, icp_s: 0.0, iterations: 0 });
     }
     let preprocess_s = started.elapsed().as_secs_f64();
     let icp_started = clock;
@@ -266,7 +282,7 @@ pub fn register_timed(
     let last_stage = stages.len() - 1;
     let mut result = None;
     for (k, stage) in stages.iter().enumerate() {
-        let cpu = CpuSums { source_m: &stage.source_m, target: &stage.target, nn: stage.target.grid() };
+        let cpu = CpuSums::new(&stage.source_m, &stage.target, stage.target.grid());
         let backend: &dyn IterationSums = match &stage.gpu_icp {
             Some(g) => g,
             None => &cpu,
@@ -275,7 +291,7 @@ pub fn register_timed(
             config.icp
         } else {
             IcpConfig {
-                convergence_translation_m: config.coarse_convergence_translation_m,
+                convergence_translation_m: config.coarse_convergence_per_voxel * stage.voxel_m,
                 convergence_rotation_rad: config.coarse_convergence_rotation_rad,
                 ..config.icp
             }
@@ -294,7 +310,7 @@ pub fn register_timed(
     let icp_s = icp_started.elapsed().as_secs_f64();
     let mut result = result.ok_or_else(|| Error::InvalidInput("no registration stage ran".into()))?;
     result.iterations = total_iterations;
-    let timings = RegistrationTimings { preprocess_s, icp_s, finest_downsample_s, outliers_s, stages: stage_timings };
+    let timings = RegistrationTimings { preprocess_s, icp_s, finest_s, stages: stage_timings };
     tracing::debug!(?timings, "registration timings");
     Ok(TimedRegistration { result, timings })
 }

@@ -23,12 +23,17 @@ impl Default for OutlierConfig {
 
 /// The points that pass the statistical test, in input order.
 pub fn remove_statistical_outliers(points_m: &[DVec3], config: &OutlierConfig) -> Result<Vec<DVec3>> {
+    Ok(statistical_inliers(points_m, config)?.into_iter().map(|i| points_m[i as usize]).collect())
+}
+
+/// Indices of the points that pass the statistical test, ascending.
+pub(crate) fn statistical_inliers(points_m: &[DVec3], config: &OutlierConfig) -> Result<Vec<u32>> {
     if points_m.len() <= config.k_neighbours + 1 || config.k_neighbours == 0 {
-        return Ok(points_m.to_vec());
+        return Ok((0..points_m.len() as u32).collect());
     }
     let neighbours = k_nearest_all(points_m, config.k_neighbours + 1)?;
     let keep = inlier_mask(points_m, &neighbours, config);
-    Ok(points_m.iter().zip(&keep).filter(|(_, &k)| k).map(|(&p, _)| p).collect())
+    Ok(keep.iter().enumerate().filter(|(_, &k)| k).map(|(i, _)| i as u32).collect())
 }
 
 /// Per point, whether it passes the test, from its neighbour lists (itself first, at least
@@ -50,6 +55,15 @@ pub(crate) fn inlier_mask(points_m: &[DVec3], neighbours: &[Vec<u32>], config: &
     mean_distance_m.iter().map(|&d| d <= threshold_m).collect()
 }
 
+/// A cloud cleaned of outliers, with the normals of the kept points.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CleanedWithNormals {
+    /// Input indices of the kept points, ascending.
+    pub kept_indices: Vec<u32>,
+    /// The kept points' normals, in the same order.
+    pub normals: Vec<Option<DVec3>>,
+}
+
 /// [`remove_statistical_outliers`] followed by [`super::estimate_normals`] of the kept points, sharing
 /// one k-NN pass: a kept point whose neighbour list lost no point has the same neighbours among the
 /// kept ones, so only the others are queried again.
@@ -57,20 +71,23 @@ pub(crate) fn remove_outliers_with_normals(
     points_m: &[DVec3],
     outliers: &OutlierConfig,
     normals: &NormalConfig,
-) -> Result<(Vec<DVec3>, Vec<Option<DVec3>>)> {
+) -> Result<CleanedWithNormals> {
     let k = (outliers.k_neighbours + 1).max(normals.k_neighbours);
     if points_m.len() <= k || outliers.k_neighbours == 0 || normals.k_neighbours < 3 {
-        let kept = remove_statistical_outliers(points_m, outliers)?;
+        let kept_indices = statistical_inliers(points_m, outliers)?;
+        let kept: Vec<DVec3> = kept_indices.iter().map(|&i| points_m[i as usize]).collect();
         let n = super::estimate_normals(&kept, normals)?;
-        return Ok((kept, n));
+        return Ok(CleanedWithNormals { kept_indices, normals: n });
     }
     let neighbours = k_nearest_all(points_m, k)?;
     let keep = inlier_mask(points_m, &neighbours, outliers);
     let mut new_index = vec![u32::MAX; points_m.len()];
     let mut kept = Vec::new();
+    let mut kept_indices = Vec::new();
     for (i, (&p, _)) in points_m.iter().zip(&keep).enumerate().filter(|(_, (_, &k))| k) {
         new_index[i] = kept.len() as u32;
         kept.push(p);
+        kept_indices.push(i as u32);
     }
     let mut lists: Vec<Vec<u32>> = Vec::with_capacity(kept.len());
     let mut stale = Vec::new();
@@ -90,7 +107,7 @@ pub(crate) fn remove_outliers_with_normals(
         }
     }
     let n = normals_from_neighbour_lists(&kept, &lists, normals);
-    Ok((kept, n))
+    Ok(CleanedWithNormals { kept_indices, normals: n })
 }
 
 #[cfg(test)]

@@ -7,10 +7,19 @@ use rayon::prelude::*;
 
 use crate::{Error, Result};
 
+/// `floor(x)` as an integer for `|x| < 2^62`: a truncating cast and one correction (the baseline
+/// x86-64 target has no rounding instruction, so `f64::floor` is a libm call).
+#[inline]
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
+}
+
 /// Integer voxel coordinates of a point: `floor(p / voxel_m)` per axis.
+#[inline]
 pub fn voxel_key(point: DVec3, voxel_m: f64) -> [i64; 3] {
-    let c = (point / voxel_m).floor();
-    [c.x as i64, c.y as i64, c.z as i64]
+    let c = point / voxel_m;
+    [floor_i64(c.x), floor_i64(c.y), floor_i64(c.z)]
 }
 
 /// Replace the points of every occupied voxel of edge `voxel_m` by their centroid.
@@ -30,6 +39,42 @@ pub fn voxel_downsample_weighted(
     weights: Option<&[u32]>,
     voxel_m: f64,
 ) -> Result<(Vec<DVec3>, Vec<u32>)> {
+    let d = downsample(points_m, weights, None, voxel_m)?;
+    Ok((d.points_m, d.weights))
+}
+
+/// A downsampled cloud carrying normals.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DownsampledWithNormals {
+    /// Weighted centroids, in voxel key order.
+    pub points_m: Vec<DVec3>,
+    /// Summed weight per voxel.
+    pub weights: Vec<u32>,
+    /// Per voxel the weighted mean of its points' valid normals, normalised (None when none is valid
+    /// or they cancel). The normals must share an orientation convention (e.g. facing the sensor).
+    pub normals: Vec<Option<DVec3>>,
+}
+
+/// [`voxel_downsample_weighted`] that also averages per-point normals: a coarse cloud's normals from
+/// a fine one's without a second neighbour search.
+pub fn voxel_downsample_with_normals(
+    points_m: &[DVec3],
+    weights: Option<&[u32]>,
+    normals: &[Option<DVec3>],
+    voxel_m: f64,
+) -> Result<DownsampledWithNormals> {
+    if normals.len() != points_m.len() {
+        return Err(Error::InvalidInput(format!("{} normals for {} points", normals.len(), points_m.len())));
+    }
+    downsample(points_m, weights, Some(normals), voxel_m)
+}
+
+fn downsample(
+    points_m: &[DVec3],
+    weights: Option<&[u32]>,
+    normals: Option<&[Option<DVec3>]>,
+    voxel_m: f64,
+) -> Result<DownsampledWithNormals> {
     if weights.is_some_and(|w| w.len() != points_m.len()) {
         return Err(Error::InvalidInput(format!(
             "{} weights for {} points",
@@ -45,25 +90,34 @@ pub fn voxel_downsample_weighted(
     }
     // Keys relative to the first point's voxel, packed into a u64 (21 bits per axis, biased positive,
     // so the packed order is the (ix, iy, iz) order) when every offset fits: a cheaper hash key.
-    let Some(&first) = points_m.first() else { return Ok((Vec::new(), Vec::new())) };
+    let Some(&first) = points_m.first() else { return Ok(DownsampledWithNormals::default()) };
     let origin = voxel_key(first, voxel_m);
-    // floor(x / v) is monotonic, so the keys of the bounding box corners bound every key.
+    // floor(x / v) is monotonic, so the keys of the bounding box corners bound every key; beyond
+    // 2^62 voxels the truncating floor is not exact, so such clouds take the wide keys too.
     let (lo, hi) = points_m.iter().fold((first, first), |(a, b), &p| (a.min(p), b.max(p)));
+    let in_range = (lo / voxel_m).abs().max_element().max((hi / voxel_m).abs().max_element()) < 4.0e18;
     let (key_lo, key_hi) = (voxel_key(lo, voxel_m), voxel_key(hi, voxel_m));
-    let fits = (0..3).all(|a| {
-        let reach =
-            key_lo[a].saturating_sub(origin[a]).unsigned_abs().max(key_hi[a].saturating_sub(origin[a]).unsigned_abs());
-        reach < PACK_BIAS as u64
-    });
+    let fits = in_range
+        && (0..3).all(|a| {
+            let reach = key_lo[a]
+                .saturating_sub(origin[a])
+                .unsigned_abs()
+                .max(key_hi[a].saturating_sub(origin[a]).unsigned_abs());
+            reach < PACK_BIAS as u64
+        });
     if fits {
         let pack = |p: DVec3| {
             let k = voxel_key(p, voxel_m);
             let o = [0, 1, 2].map(|a| (k[a] - origin[a] + PACK_BIAS) as u64);
             o[0] << (2 * PACK_BITS) | o[1] << PACK_BITS | o[2]
         };
-        Ok(centroids_by_key(points_m, weights, pack))
+        Ok(centroids_by_key(points_m, weights, normals, pack))
     } else {
-        Ok(centroids_by_key(points_m, weights, |p| voxel_key(p, voxel_m)))
+        let wide = |p: DVec3| {
+            let c = (p / voxel_m).floor();
+            [c.x as i64, c.y as i64, c.z as i64]
+        };
+        Ok(centroids_by_key(points_m, weights, normals, wide))
     }
 }
 
@@ -71,25 +125,78 @@ pub fn voxel_downsample_weighted(
 const PACK_BITS: u32 = 21;
 const PACK_BIAS: i64 = 1 << (PACK_BITS - 1);
 
-/// One pass accumulating (sum, count) per key in input order, then the occupied voxels in key
-/// order: the same sums as a sort by (key, index), in O(n + m log m) for m voxels.
-/// A weight of 1 adds `p * 1.0 = p`: the unweighted sums are bit-identical to plain sums.
+/// Per-voxel centroids (and mean normals, when given) in key order.
 fn centroids_by_key<K: Ord + Copy + Send + std::hash::Hash>(
     points_m: &[DVec3],
     weights: Option<&[u32]>,
+    normals: Option<&[Option<DVec3>]>,
     key: impl Fn(DVec3) -> K,
-) -> (Vec<DVec3>, Vec<u32>) {
-    let mut sums: HashMap<K, (DVec3, u32), FixedState> =
-        HashMap::with_capacity_and_hasher(points_m.len() / 4 + 16, FixedState::default());
-    for (i, &p) in points_m.iter().enumerate() {
-        let w = weights.map_or(1, |w| w[i]);
-        let cell = sums.entry(key(p)).or_insert((DVec3::ZERO, 0));
-        cell.0 += p * f64::from(w);
-        cell.1 += w;
+) -> DownsampledWithNormals {
+    let weight = |i: usize| weights.map_or(1, |w| w[i]);
+    // Raw scans hold several points per voxel; weighted input is an already downsampled cloud, whose
+    // coarser voxels hold only a few (a table grown while filling is rebuilt each time).
+    let expected_voxels = if weights.is_some() { points_m.len() * 3 / 4 } else { points_m.len() / 4 };
+    // A weight of 1 adds `p * 1.0 = p`: the unweighted sums are bit-identical to plain sums.
+    let Some(normals) = normals else {
+        let voxels = sums_by_key(points_m, expected_voxels, &key, |v: &mut (DVec3, u32), i| {
+            v.0 += points_m[i] * f64::from(weight(i));
+            v.1 += weight(i);
+        });
+        let (points_m, weights) = voxels.into_iter().map(|(_, (sum, n))| (sum / f64::from(n), n)).unzip();
+        return DownsampledWithNormals { points_m, weights, normals: Vec::new() };
+    };
+    let voxels = sums_by_key(points_m, expected_voxels, &key, |v: &mut (DVec3, u32, DVec3), i| {
+        let w = f64::from(weight(i));
+        v.0 += points_m[i] * w;
+        v.1 += weight(i);
+        if let Some(n) = normals[i] {
+            v.2 += n * w;
+        }
+    });
+    let mut out = DownsampledWithNormals::default();
+    for (_, (sum, n, normal_sum)) in voxels {
+        out.points_m.push(sum / f64::from(n));
+        out.weights.push(n);
+        let unit = normal_sum.normalize_or_zero();
+        out.normals.push((unit != DVec3::ZERO && unit.is_finite()).then_some(unit));
     }
-    let mut voxels: Vec<(K, DVec3, u32)> = sums.into_iter().map(|(k, (s, n))| (k, s, n)).collect();
+    out
+}
+
+/// One pass adding every point `i` into its voxel's sums `V` in input order, then the voxels of
+/// non-zero weight in key order: the same sums as a sort by (key, index), in O(n + m log m) for m
+/// voxels. The value type is as small as the caller needs (the table is the pass's memory traffic).
+fn sums_by_key<K: Ord + Copy + Send + std::hash::Hash, V: Default + Copy + Send + HasWeight>(
+    points_m: &[DVec3],
+    expected_voxels: usize,
+    key: &impl Fn(DVec3) -> K,
+    add: impl Fn(&mut V, usize),
+) -> Vec<(K, V)> {
+    let mut sums: HashMap<K, V, FixedState> =
+        HashMap::with_capacity_and_hasher(expected_voxels + 16, FixedState::default());
+    for (i, &p) in points_m.iter().enumerate() {
+        add(sums.entry(key(p)).or_default(), i);
+    }
+    let mut voxels: Vec<(K, V)> = sums.into_iter().filter(|v| v.1.weight() > 0).collect();
     voxels.par_sort_unstable_by_key(|v| v.0);
-    voxels.into_iter().filter(|v| v.2 > 0).map(|(_, sum, n)| (sum / f64::from(n), n)).unzip()
+    voxels
+}
+
+/// The summed weight of a voxel's sums (0 = a voxel of zero-weight points only, dropped).
+trait HasWeight {
+    fn weight(&self) -> u32;
+}
+
+impl HasWeight for (DVec3, u32) {
+    fn weight(&self) -> u32 {
+        self.1
+    }
+}
+
+impl HasWeight for (DVec3, u32, DVec3) {
+    fn weight(&self) -> u32 {
+        self.1
+    }
 }
 
 #[cfg(test)]
@@ -134,5 +241,29 @@ mod tests {
         wide.push(DVec3::new(3.0e6, 0.0, 0.0));
         let out = voxel_downsample(&wide, 1.0).unwrap_or_default();
         assert_eq!(out, vec![DVec3::new(-7.5, 0.5, 0.5), (near[0] + near[2]) / 2.0, DVec3::new(3.0e6, 0.0, 0.0)]);
+    }
+
+    #[test]
+    fn floor_i64_matches_floor() {
+        for x in [-2.5, -2.0, -1e-300, -0.0, 0.0, 0.3, 1.0, 7.999_999_999, -7.999_999_999, 1e15 + 0.5, -1e15 - 0.5] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+    }
+
+    #[test]
+    fn normals_are_averaged_per_voxel() {
+        let pts = [
+            DVec3::new(0.1, 0.1, 0.0),
+            DVec3::new(0.2, 0.1, 0.0),
+            DVec3::new(0.3, 0.1, 0.0),
+            DVec3::new(1.5, 0.0, 0.0),
+        ];
+        let normals = [Some(DVec3::Z), Some(DVec3::X), None, None];
+        let d = voxel_downsample_with_normals(&pts, Some(&[1, 3, 5, 1]), &normals, 1.0).unwrap_or_default();
+        assert_eq!(d.weights, vec![9, 1]);
+        let expected = DVec3::new(3.0, 0.0, 1.0).normalize();
+        assert!(d.normals[0].is_some_and(|n| (n - expected).length() < 1e-12), "{:?}", d.normals);
+        assert_eq!(d.normals[1], None, "no valid normal in the voxel");
+        assert!(voxel_downsample_with_normals(&pts, None, &normals[..2], 1.0).is_err());
     }
 }

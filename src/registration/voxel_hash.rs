@@ -7,6 +7,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::voxel::floor_i64;
 use crate::{Error, Result};
 
 /// Sentinel of an empty hash slot's `count` (0) and of "no neighbour" (`u32::MAX`).
@@ -41,6 +42,9 @@ impl NearestNeighbours for VoxelHashGrid {
         Some(self)
     }
 }
+
+/// `1 - 1e-9`: squared gaps are shrunk by it so rounding never prunes a cell that holds the answer.
+const SHRINK: f64 = 1.0 - 1e-9;
 
 /// A voxel hash over a target cloud with cell edge = search radius, so a 27-cell scan is exhaustive.
 #[derive(Debug, Clone)]
@@ -83,9 +87,11 @@ pub fn cell_runs(keyed: &[([i32; 3], u32)]) -> Vec<([i32; 3], u32, u32)> {
     cells
 }
 
+/// The cell of a point (callers keep `|point / radius_m|` under `i32::MAX / 2`).
+#[inline]
 fn cell_of(point: DVec3, radius_m: f64) -> [i32; 3] {
-    let c = (point / radius_m).floor();
-    [c.x as i32, c.y as i32, c.z as i32]
+    let c = point / radius_m;
+    [floor_i64(c.x) as i32, floor_i64(c.y) as i32, floor_i64(c.z) as i32]
 }
 
 impl VoxelHashGrid {
@@ -156,12 +162,27 @@ impl VoxelHashGrid {
 
     /// Nearest target point with `|q - p|^2 <= radius^2`; ties go to the smaller target index.
     pub fn nearest(&self, query_m: DVec3) -> Option<Neighbour> {
+        self.search::<false>(query_m).0
+    }
+
+    /// [`Self::nearest`] with a clearance: no target point other than the answer (no target point at
+    /// all when there is none) lies closer to the query than `clearance_m`. While a query moves by
+    /// `delta` and the answer's distance stays below `clearance_m - delta`, the answer is unchanged
+    /// and unique (see `registration::correspondence_cache`).
+    pub fn nearest_with_clearance(&self, query_m: DVec3) -> (Option<Neighbour>, f64) {
+        let (hit, clear_sq_m2) = self.search::<true>(query_m);
+        (hit, clear_sq_m2.max(0.0).sqrt())
+    }
+
+    /// The search; with `CLEARANCE` it also bounds from below the squared distance to every target
+    /// point but the answer (scanned points exactly, skipped cells by their gap, shrunk by 1e-9).
+    fn search<const CLEARANCE: bool>(&self, query_m: DVec3) -> (Option<Neighbour>, f64) {
         if !query_m.is_finite() {
-            return None;
+            return (None, 0.0);
         }
         let limit = i32::MAX as f64 / 2.0;
         if (query_m / self.radius_m).abs().max_element() > limit {
-            return None;
+            return (None, 0.0);
         }
         let centre = cell_of(query_m, self.radius_m);
         let radius_sq_m2 = self.radius_m * self.radius_m;
@@ -174,13 +195,20 @@ impl VoxelHashGrid {
         };
         let mut best_index = NO_NEIGHBOUR;
         let mut best_sq_m2 = f64::INFINITY;
-        let scan = |key: [i32; 3], best_index: &mut u32, best_sq_m2: &mut f64| {
+        // Points beyond the 27-cell block are at least one cell edge away.
+        let mut clear_sq_m2 = radius_sq_m2 * SHRINK;
+        let mut scan = |key: [i32; 3], best_index: &mut u32, best_sq_m2: &mut f64| {
             let Some((start, count)) = self.find_cell(key) else { return };
             for &(p, index) in &self.sorted[start..start + count] {
                 let d_sq = (query_m - p).length_squared();
                 if d_sq <= radius_sq_m2 && (d_sq < *best_sq_m2 || (d_sq == *best_sq_m2 && index < *best_index)) {
+                    if CLEARANCE {
+                        clear_sq_m2 = clear_sq_m2.min(*best_sq_m2);
+                    }
                     *best_sq_m2 = d_sq;
                     *best_index = index;
+                } else if CLEARANCE {
+                    clear_sq_m2 = clear_sq_m2.min(d_sq);
                 }
             }
         };
@@ -191,15 +219,18 @@ impl VoxelHashGrid {
         let bound_sq = |best: f64| best.min(radius_sq_m2);
         let b = bound_sq(best_sq_m2);
         // Per axis, the offsets (-1, 0, +1) whose slab is within the bound: a face gap g counts when
-        // g^2 (1 - 1e-9) <= bound.
-        let offsets = |f: f64| {
+        // g^2 (1 - 1e-9) <= bound; a skipped slab bounds the clearance by its gap.
+        let mut skipped_sq_m2 = f64::INFINITY;
+        let mut offsets = |f: f64| {
             let mut list = [0i32; 3];
             let mut n = 1;
             for d in [-1, 1] {
                 let g = gap_m(d, f);
-                if g * g * (1.0 - 1e-9) <= b {
+                if g * g * SHRINK <= b {
                     list[n] = d;
                     n += 1;
+                } else {
+                    skipped_sq_m2 = skipped_sq_m2.min(g * g * SHRINK);
                 }
             }
             (list, n)
@@ -212,15 +243,19 @@ impl VoxelHashGrid {
                         continue;
                     }
                     let (gx, gy, gz) = (gap_m(dx, inside.x), gap_m(dy, inside.y), gap_m(dz, inside.z));
-                    let box_sq_m2 = (gx * gx + gy * gy + gz * gz) * (1.0 - 1e-9);
+                    let box_sq_m2 = (gx * gx + gy * gy + gz * gz) * SHRINK;
                     if box_sq_m2 > bound_sq(best_sq_m2) {
+                        if CLEARANCE {
+                            skipped_sq_m2 = skipped_sq_m2.min(box_sq_m2);
+                        }
                         continue;
                     }
                     scan([centre[0] + dx, centre[1] + dy, centre[2] + dz], &mut best_index, &mut best_sq_m2);
                 }
             }
         }
-        (best_index != NO_NEIGHBOUR).then_some(Neighbour { index: best_index, distance_sq_m2: best_sq_m2 })
+        let hit = (best_index != NO_NEIGHBOUR).then_some(Neighbour { index: best_index, distance_sq_m2: best_sq_m2 });
+        (hit, clear_sq_m2.min(skipped_sq_m2) * SHRINK)
     }
 
     /// [`Self::nearest`] for every query, in query order (rayon; each answer is independent).

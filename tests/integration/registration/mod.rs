@@ -131,6 +131,40 @@ fn nn_grid_indices_match_brute_force_on_near_and_far_queries() {
     assert!(batch.iter().zip(&queries).all(|(b, &q)| *b == grid.nearest(q)));
 }
 
+#[test]
+fn nn_clearance_bounds_every_other_point_from_below() {
+    // The clearance certifies cached correspondences: no target point but the answer may be nearer.
+    let mut rng = Lcg(23);
+    let mut cloud: Vec<DVec3> =
+        (0..2000).map(|_| DVec3::new(rng.next(), rng.next(), rng.next() * 0.2) * 8.0 - 4.0).collect();
+    cloud.extend_from_within(..20); // duplicates: the clearance of their queries must be the answer's distance
+    let radius_m = 0.5;
+    let grid = VoxelHashGrid::new(&cloud, radius_m).expect("grid");
+    let mut queries: Vec<DVec3> = cloud.iter().step_by(3).map(|&p| p + DVec3::splat(0.01)).collect();
+    queries.extend(cloud[..20].iter().copied());
+    queries.extend((0..400).map(|_| DVec3::new(rng.next(), rng.next(), rng.next()) * 10.0 - 5.0));
+    let (mut useful, mut checked) = (0, 0);
+    for (qi, &q) in queries.iter().enumerate() {
+        let (hit, clearance_m) = grid.nearest_with_clearance(q);
+        assert_eq!(hit, grid.nearest(q), "query {qi}: same answer as the plain search");
+        assert!(clearance_m.is_finite() && clearance_m >= 0.0, "query {qi}: clearance {clearance_m}");
+        let answer = hit.map(|h| h.index as usize);
+        let nearest_other_m = (0..cloud.len())
+            .filter(|&i| Some(i) != answer)
+            .map(|i| (q - cloud[i]).length())
+            .fold(f64::INFINITY, f64::min);
+        assert!(clearance_m <= nearest_other_m, "query {qi}: clearance {clearance_m} m > {nearest_other_m} m");
+        checked += 1;
+        if let Some(h) = hit {
+            if clearance_m > h.distance_sq_m2.sqrt() + 0.01 {
+                useful += 1;
+            }
+        }
+    }
+    assert_eq!(checked, queries.len());
+    assert!(useful > queries.len() / 3, "only {useful} clearances exceed the answer's distance by 1 cm");
+}
+
 fn check_recovered(estimate: &Pose, truth: &Pose, what: &str) {
     let (t_m, r_deg) = pose_error(estimate, truth);
     assert!(t_m < SYNTHETIC_TRANSLATION_TOL_M, "{what}: translation error {t_m:e} m >= {SYNTHETIC_TRANSLATION_TOL_M}");
