@@ -84,6 +84,25 @@ impl ExtraValues {
         self.len() == 0
     }
 
+    /// The values at the positions where `keep` is true (positions past `keep`'s end are dropped).
+    pub fn filtered(self, keep: &[bool]) -> Self {
+        fn pick<T>(v: Vec<T>, keep: &[bool]) -> Vec<T> {
+            v.into_iter().zip(keep).filter(|(_, &k)| k).map(|(x, _)| x).collect()
+        }
+        match self {
+            Self::U8(v) => Self::U8(pick(v, keep)),
+            Self::I8(v) => Self::I8(pick(v, keep)),
+            Self::U16(v) => Self::U16(pick(v, keep)),
+            Self::I16(v) => Self::I16(pick(v, keep)),
+            Self::U32(v) => Self::U32(pick(v, keep)),
+            Self::I32(v) => Self::I32(pick(v, keep)),
+            Self::U64(v) => Self::U64(pick(v, keep)),
+            Self::I64(v) => Self::I64(pick(v, keep)),
+            Self::F32(v) => Self::F32(pick(v, keep)),
+            Self::F64(v) => Self::F64(pick(v, keep)),
+        }
+    }
+
     /// Value `i` as f64 (raw, before scale/offset); None when out of range.
     pub fn get_f64(&self, i: usize) -> Option<f64> {
         Some(match self {

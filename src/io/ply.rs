@@ -10,7 +10,7 @@ use ply_rs_bw::ply::{
 };
 
 use super::chunk::{ExtraField, ExtraValues, PointChunk};
-use super::ply_binary::{binary_vertex_table, scalar_size};
+use super::ply_binary::{binary_vertex_columns, empty_column, scalar_size};
 use super::write_atomically;
 use crate::{Error, Result};
 
@@ -58,33 +58,6 @@ fn check_sizes(path: &Path, header: &Header, payload_len: usize) -> Result<()> {
     Ok(())
 }
 
-fn as_f64(p: &Property) -> Option<f64> {
-    Some(match *p {
-        Property::Char(v) => f64::from(v),
-        Property::UChar(v) => f64::from(v),
-        Property::Short(v) => f64::from(v),
-        Property::UShort(v) => f64::from(v),
-        Property::Int(v) => f64::from(v),
-        Property::UInt(v) => f64::from(v),
-        Property::Float(v) => f64::from(v),
-        Property::Double(v) => v,
-        _ => return None,
-    })
-}
-
-fn empty_column(t: &ScalarType, n: usize) -> ExtraValues {
-    match t {
-        ScalarType::Char => ExtraValues::I8(Vec::with_capacity(n)),
-        ScalarType::UChar => ExtraValues::U8(Vec::with_capacity(n)),
-        ScalarType::Short => ExtraValues::I16(Vec::with_capacity(n)),
-        ScalarType::UShort => ExtraValues::U16(Vec::with_capacity(n)),
-        ScalarType::Int => ExtraValues::I32(Vec::with_capacity(n)),
-        ScalarType::UInt => ExtraValues::U32(Vec::with_capacity(n)),
-        ScalarType::Float => ExtraValues::F32(Vec::with_capacity(n)),
-        ScalarType::Double => ExtraValues::F64(Vec::with_capacity(n)),
-    }
-}
-
 fn push_property(col: &mut ExtraValues, p: &Property) -> bool {
     match (col, p) {
         (ExtraValues::I8(c), Property::Char(v)) => c.push(*v),
@@ -116,37 +89,74 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
             return Err(Error::format(path, None, format!("PLY vertex element lacks property {axis:?}")));
         }
     }
-    // Vertex properties as a flat table (vertex by vertex, header order): decoded straight from the
-    // bytes for binary files, from ply-rs-bw's per-vertex maps for ASCII ones.
+    // Vertex properties as typed columns in header order: decoded straight from the bytes for
+    // binary files, from ply-rs-bw's per-vertex maps for ASCII ones.
     let names: Vec<String> = vertex_def.properties.keys().cloned().collect();
-    let width = names.len();
-    let table = match binary_vertex_table(path, &header, &bytes[payload_at..])? {
-        Some(t) => t,
-        None => {
-            let mut table = Vec::new();
-            for (name, el) in &header.elements {
-                let read = parser
-                    .read_payload_for_element(&mut reader, el, &header)
-                    .map_err(|e| Error::format(path, None, format!("PLY element {name:?}: {e}")))?;
-                if name == "vertex" {
-                    table.reserve(read.len() * width);
-                    for (i, v) in read.iter().enumerate() {
-                        for key in &names {
-                            let p = v.get(key).cloned().ok_or_else(|| {
-                                Error::format(path, Some(i as u64), format!("vertex lacks property {key:?}"))
-                            })?;
-                            table.push(p);
-                        }
-                    }
-                    break;
+    let columns = match binary_vertex_columns(path, &header, &bytes[payload_at..])? {
+        Some(c) => c,
+        None => ascii_vertex_columns(path, &parser, &mut reader, &header, &vertex_def)?,
+    };
+    chunk_from_columns(path, &vertex_def, &names, columns)
+}
+
+/// The vertex columns of an ASCII PLY through ply-rs-bw (elements before the vertices are read and
+/// dropped).
+fn ascii_vertex_columns(
+    path: &Path,
+    parser: &Parser<DefaultElement>,
+    reader: &mut Reader<Cursor<&[u8]>>,
+    header: &Header,
+    vertex_def: &ElementDef,
+) -> Result<Vec<ExtraValues>> {
+    let types: Vec<Option<ScalarType>> = vertex_def
+        .properties
+        .values()
+        .map(|p| match &p.data_type {
+            PropertyType::Scalar(t) => Some(t.clone()),
+            PropertyType::List(..) => None,
+        })
+        .collect();
+    for (name, el) in &header.elements {
+        let read = parser
+            .read_payload_for_element(reader, el, header)
+            .map_err(|e| Error::format(path, None, format!("PLY element {name:?}: {e}")))?;
+        if name != "vertex" {
+            continue;
+        }
+        let mut columns = Vec::with_capacity(types.len());
+        for (key, t) in vertex_def.properties.keys().zip(&types) {
+            let Some(t) = t else {
+                return Err(Error::format(path, None, format!("vertex property {key:?} is a list")));
+            };
+            let mut col = empty_column(t, read.len());
+            for (i, v) in read.iter().enumerate() {
+                let ok = v.get(key).is_some_and(|p| push_property(&mut col, p));
+                if !ok {
+                    return Err(Error::format(
+                        path,
+                        Some(i as u64),
+                        format!("vertex property {key:?} missing or mistyped"),
+                    ));
                 }
             }
-            table
+            columns.push(col);
         }
-    };
+        return Ok(columns);
+    }
+    Err(Error::format(path, None, "PLY has no 'vertex' element"))
+}
+
+/// The point chunk of the vertex columns (`names` in header order): x, y, z as positions, integer
+/// intensity and red/green/blue into their fields, every other scalar property as an extra field.
+/// Vertices with a non-finite coordinate are skipped; the second value is how many were.
+fn chunk_from_columns(
+    path: &Path,
+    vertex_def: &ElementDef,
+    names: &[String],
+    mut columns: Vec<ExtraValues>,
+) -> Result<(PointChunk, u64)> {
     let column = |name: &str| names.iter().position(|n| n == name);
-    let vertices: Vec<&[Property]> = if width == 0 { Vec::new() } else { table.chunks_exact(width).collect() };
-    let n = vertices.len();
+    let n = columns.first().map_or(0, ExtraValues::len);
     let scalar = |name: &str| match vertex_def.properties.get(name).map(|p| &p.data_type) {
         Some(PropertyType::Scalar(t)) => Some(t.clone()),
         _ => None,
@@ -154,61 +164,47 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
     let int_intensity = matches!(scalar("intensity"), Some(ScalarType::UShort | ScalarType::UChar));
     let has_rgb = ["red", "green", "blue"].iter().all(|c| scalar(c).is_some());
     let rgb_scale: u16 = if scalar("red") == Some(ScalarType::UChar) { 257 } else { 1 };
+    let (Some(cx), Some(cy), Some(cz)) = (column("x"), column("y"), column("z")) else {
+        return Err(Error::format(path, None, "PLY vertex element lacks x, y or z"));
+    };
+    let at = |c: usize, i: usize| columns[c].get_f64(i).unwrap_or(f64::NAN);
+    let all: Vec<DVec3> = (0..n).map(|i| DVec3::new(at(cx, i), at(cy, i), at(cz, i))).collect();
+    let keep: Vec<bool> = all.iter().map(|p| p.is_finite()).collect();
+    let skipped = keep.iter().filter(|&&k| !k).count() as u64;
+    let kept = |values: Vec<f64>| -> Vec<f64> {
+        if skipped == 0 {
+            values
+        } else {
+            values.into_iter().zip(&keep).filter(|(_, &k)| k).map(|(v, _)| v).collect()
+        }
+    };
+    let column_f64 = |c: Option<usize>| -> Vec<f64> { (0..n).map(|i| c.map_or(0.0, |c| at(c, i))).collect() };
+    let intensity =
+        int_intensity.then(|| kept(column_f64(column("intensity"))).into_iter().map(|v| v as u16).collect());
+    let rgb_u16 = has_rgb.then(|| {
+        let [r, g, b] = ["red", "green", "blue"].map(|c| kept(column_f64(column(c))));
+        let scale = |v: f64| (v as u16).saturating_mul(rgb_scale);
+        r.iter().zip(&g).zip(&b).map(|((&r, &g), &b)| [scale(r), scale(g), scale(b)]).collect()
+    });
     let special = |name: &str| {
         matches!(name, "x" | "y" | "z")
             || (int_intensity && name == "intensity")
             || (has_rgb && matches!(name, "red" | "green" | "blue"))
     };
-    let mut extra: Vec<ExtraField> = vertex_def
-        .properties
-        .values()
-        .filter(|p| !special(&p.name))
-        .filter_map(|p| match &p.data_type {
-            PropertyType::Scalar(t) => Some(ExtraField::new(p.name.clone(), empty_column(t, n))),
-            PropertyType::List(..) => None,
-        })
-        .collect();
-    let mut chunk = PointChunk {
-        positions_m: Vec::with_capacity(n),
-        intensity: int_intensity.then(|| Vec::with_capacity(n)),
-        rgb_u16: has_rgb.then(|| Vec::with_capacity(n)),
-        ..PointChunk::default()
-    };
-    let mut skipped = 0u64;
-    for (i, v) in vertices.iter().enumerate() {
-        let get = |k: &str| column(k).and_then(|c| v.get(c)).and_then(as_f64);
-        let (Some(x), Some(y), Some(z)) = (get("x"), get("y"), get("z")) else {
-            return Err(Error::format(path, Some(i as u64), "vertex coordinates must be scalars"));
-        };
-        let p = DVec3::new(x, y, z);
-        if !p.is_finite() {
-            skipped += 1;
+    let mut extra = Vec::new();
+    for (name, col) in names.iter().zip(columns.iter_mut()) {
+        if special(name) {
             continue;
         }
-        chunk.positions_m.push(p);
-        if let Some(col) = chunk.intensity.as_mut() {
-            col.push(get("intensity").unwrap_or(0.0) as u16);
-        }
-        if let Some(col) = chunk.rgb_u16.as_mut() {
-            let c = |k: &str| (get(k).unwrap_or(0.0) as u16).saturating_mul(rgb_scale);
-            col.push([c("red"), c("green"), c("blue")]);
-        }
-        for f in &mut extra {
-            let ok = column(&f.name).and_then(|c| v.get(c)).is_some_and(|p| push_property(&mut f.values, p));
-            if !ok {
-                return Err(Error::format(
-                    path,
-                    Some(i as u64),
-                    format!("vertex property {:?} has an unexpected type", f.name),
-                ));
-            }
-        }
+        let values = std::mem::replace(col, ExtraValues::U8(Vec::new()));
+        let values = if skipped == 0 { values } else { values.filtered(&keep) };
+        extra.push(ExtraField::new(name.clone(), values));
     }
+    let positions_m = if skipped == 0 { all } else { all.into_iter().filter(|p| p.is_finite()).collect() };
     if skipped > 0 {
         tracing::warn!("{}: skipped {skipped} vertices with non-finite coordinates", path.display());
     }
-    chunk.extra = extra;
-    Ok((chunk, skipped))
+    Ok((PointChunk { positions_m, intensity, rgb_u16, extra, ..PointChunk::default() }, skipped))
 }
 
 fn extra_property(values: &ExtraValues, i: usize) -> (ScalarType, Property) {

@@ -1,10 +1,12 @@
-//! Binary PLY vertex payloads decoded straight from the bytes (ply-rs-bw's generic reader builds a
-//! map per vertex: ~2 us per point), into a flat row-major table of properties.
+//! Binary PLY vertex payloads decoded straight from the bytes into typed columns (ply-rs-bw's generic
+//! reader builds a map per vertex, ~2 us per point; a table of its 32-byte `Property` values was
+//! mostly page faults).
 
 use std::path::Path;
 
-use ply_rs_bw::ply::{ElementDef, Encoding, Header, Property, PropertyType, ScalarType};
+use ply_rs_bw::ply::{ElementDef, Encoding, Header, PropertyType, ScalarType};
 
+use super::chunk::ExtraValues;
 use crate::{Error, Result};
 
 /// Bytes of one scalar.
@@ -28,35 +30,53 @@ fn record_size(el: &ElementDef) -> Option<usize> {
         .sum()
 }
 
-fn decode(t: &ScalarType, b: &[u8], big_endian: bool) -> Property {
-    macro_rules! num {
-        ($ty:ty, $n:literal) => {{
-            let mut a = [0u8; $n];
-            a.copy_from_slice(&b[..$n]);
-            if big_endian {
-                <$ty>::from_be_bytes(a)
-            } else {
-                <$ty>::from_le_bytes(a)
-            }
-        }};
-    }
+/// An empty typed column for `n` values of `t`.
+pub(super) fn empty_column(t: &ScalarType, n: usize) -> ExtraValues {
     match t {
-        ScalarType::Char => Property::Char(b[0] as i8),
-        ScalarType::UChar => Property::UChar(b[0]),
-        ScalarType::Short => Property::Short(num!(i16, 2)),
-        ScalarType::UShort => Property::UShort(num!(u16, 2)),
-        ScalarType::Int => Property::Int(num!(i32, 4)),
-        ScalarType::UInt => Property::UInt(num!(u32, 4)),
-        ScalarType::Float => Property::Float(num!(f32, 4)),
-        ScalarType::Double => Property::Double(num!(f64, 8)),
+        ScalarType::Char => ExtraValues::I8(Vec::with_capacity(n)),
+        ScalarType::UChar => ExtraValues::U8(Vec::with_capacity(n)),
+        ScalarType::Short => ExtraValues::I16(Vec::with_capacity(n)),
+        ScalarType::UShort => ExtraValues::U16(Vec::with_capacity(n)),
+        ScalarType::Int => ExtraValues::I32(Vec::with_capacity(n)),
+        ScalarType::UInt => ExtraValues::U32(Vec::with_capacity(n)),
+        ScalarType::Float => ExtraValues::F32(Vec::with_capacity(n)),
+        ScalarType::Double => ExtraValues::F64(Vec::with_capacity(n)),
     }
 }
 
-/// The vertex element of a binary PLY (`payload` = the bytes after the header) as a flat table:
-/// `count * properties` entries, vertex by vertex, properties in header order. Elements before the
-/// vertices are skipped by size (they must be list-free, which `check_sizes` already demands).
-/// None for an ASCII payload.
-pub(super) fn binary_vertex_table(path: &Path, header: &Header, payload: &[u8]) -> Result<Option<Vec<Property>>> {
+/// Append the value at `at` of every record of `body` to `col` (whose type is the property's).
+fn decode_column(col: &mut ExtraValues, body: &[u8], record: usize, at: usize, big_endian: bool) {
+    macro_rules! fill {
+        ($v:expr, $ty:ty, $n:literal) => {
+            $v.extend(body.chunks_exact(record).map(|rec| {
+                let mut a = [0u8; $n];
+                a.copy_from_slice(&rec[at..at + $n]);
+                if big_endian {
+                    <$ty>::from_be_bytes(a)
+                } else {
+                    <$ty>::from_le_bytes(a)
+                }
+            }))
+        };
+    }
+    match col {
+        ExtraValues::I8(v) => fill!(v, i8, 1),
+        ExtraValues::U8(v) => fill!(v, u8, 1),
+        ExtraValues::I16(v) => fill!(v, i16, 2),
+        ExtraValues::U16(v) => fill!(v, u16, 2),
+        ExtraValues::I32(v) => fill!(v, i32, 4),
+        ExtraValues::U32(v) => fill!(v, u32, 4),
+        ExtraValues::F32(v) => fill!(v, f32, 4),
+        ExtraValues::F64(v) => fill!(v, f64, 8),
+        ExtraValues::U64(v) => fill!(v, u64, 8),
+        ExtraValues::I64(v) => fill!(v, i64, 8),
+    }
+}
+
+/// The vertex element of a binary PLY (`payload` = the bytes after the header) as typed columns,
+/// one per property in header order. Elements before the vertices are skipped by size (they must be
+/// list-free, which `check_sizes` already demands). None for an ASCII payload.
+pub(super) fn binary_vertex_columns(path: &Path, header: &Header, payload: &[u8]) -> Result<Option<Vec<ExtraValues>>> {
     let big_endian = match header.encoding {
         Encoding::Ascii => return Ok(None),
         Encoding::BinaryBigEndian => true,
@@ -78,23 +98,18 @@ pub(super) fn binary_vertex_table(path: &Path, header: &Header, payload: &[u8]) 
             .checked_add(bytes)
             .and_then(|end| payload.get(offset..end))
             .ok_or_else(|| Error::format(path, None, format!("PLY vertex data ends after {} bytes", payload.len())))?;
-        let types: Vec<(usize, ScalarType)> = el
-            .properties
-            .values()
-            .scan(0usize, |at, p| {
-                let PropertyType::Scalar(t) = &p.data_type else { return None };
-                let start = *at;
-                *at += scalar_size(t);
-                Some((start, t.clone()))
-            })
-            .collect();
-        let mut table = Vec::with_capacity(el.count * types.len());
-        if record > 0 {
-            for rec in body.chunks_exact(record) {
-                table.extend(types.iter().map(|(at, t)| decode(t, &rec[*at..], big_endian)));
+        let mut at = 0usize;
+        let mut columns = Vec::with_capacity(el.properties.len());
+        for p in el.properties.values() {
+            let PropertyType::Scalar(t) = &p.data_type else { return Err(list_error(name)) };
+            let mut col = empty_column(t, el.count);
+            if record > 0 {
+                decode_column(&mut col, body, record, at, big_endian);
             }
+            at += scalar_size(t);
+            columns.push(col);
         }
-        return Ok(Some(table));
+        return Ok(Some(columns));
     }
     Err(Error::format(path, None, "PLY has no 'vertex' element"))
 }

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use georay::io::{
-    open_point_cloud, read_exr_f32, read_image, read_kitti_bin, read_ply, write_kitti_bin, write_ply, LasWriteOptions,
-    LasWriter, PlyEncoding, PointChunk, RasterF32,
+    open_point_cloud, read_exr_f32, read_image, read_kitti_bin, read_ply, write_kitti_bin, write_ply, ExtraField,
+    ExtraValues, LasWriteOptions, LasWriter, PlyEncoding, PointChunk, RasterF32,
 };
 use georay::Error;
 use glam::DVec3;
@@ -179,13 +179,27 @@ fn io_bad_ply_pcd_kitti_truncated_and_lying_headers_error() {
 #[test]
 fn io_bad_nan_coordinates_are_skipped_and_counted() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut chunk = PointChunk { positions_m: (0..10).map(|i| DVec3::splat(i as f64)).collect(), ..Default::default() };
+    let mut chunk = PointChunk {
+        positions_m: (0..10).map(|i| DVec3::splat(i as f64)).collect(),
+        intensity: Some((0..10).collect()),
+        extra: vec![ExtraField::new("range", ExtraValues::F32((0..10).map(|i| i as f32 * 1.5).collect()))],
+        ..Default::default()
+    };
     chunk.positions_m[3].y = f64::NAN;
     chunk.positions_m[7].z = f64::INFINITY;
     let p = tmp.path().join("nan_binary.ply");
     write_ply(&p, &chunk, PlyEncoding::BinaryLittleEndian).unwrap();
     let (c, skipped) = read_ply(&p).unwrap();
     assert_eq!((c.len(), skipped), (8, 2));
+    // The other columns drop the same vertices.
+    let kept = [0u16, 1, 2, 4, 5, 6, 8, 9];
+    assert_eq!(c.intensity.as_deref(), Some(&kept[..]));
+    let range: Vec<f32> = kept.iter().map(|&i| f32::from(i) * 1.5).collect();
+    assert!(
+        matches!(&c.extra[..], [f] if f.name == "range" && f.values == ExtraValues::F32(range.clone())),
+        "{:?}",
+        c.extra
+    );
     let r = open_point_cloud(&p).unwrap();
     assert_eq!((r.point_count(), r.non_finite_skipped()), (8, 2), "via the dispatcher");
     // ASCII PLY has no NaN: the writer refuses it, and a file spelling "nan" is a read error.
