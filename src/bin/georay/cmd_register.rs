@@ -55,8 +55,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let read =
         |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
-    let source = read(&args.source)?.positions_m;
-    let target = read(&args.target)?.positions_m;
+    // Both files at once (this also starts rayon's workers before the registration is timed).
+    let (source, target) = rayon::join(|| read(&args.source), || read(&args.target));
+    let (source, target) = (source?.positions_m, target?.positions_m);
     let init = match &args.init {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
