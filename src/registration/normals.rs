@@ -32,36 +32,65 @@ impl Default for NormalConfig {
     }
 }
 
-/// Indices of the `k` nearest points of `points_m` to every point (itself first), sorted by distance.
-pub(crate) fn k_nearest_all(points_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>>> {
-    let k = NonZero::new(k.min(points_m.len()))
-        .ok_or_else(|| Error::InvalidInput("k-nearest neighbours of an empty cloud or with k = 0".into()))?;
-    if let Some(i) = points_m.iter().position(|p| !p.is_finite()) {
-        return Err(Error::InvalidInput(format!("point {i} is not finite: {:?}", points_m[i])));
-    }
-    let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
-    let tree: NeighbourTree = NeighbourTree::new_from_slice(&entries)
-        .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
-    Ok(entries
-        .par_iter()
-        .map(|q| tree.query(q).nearest_n::<SquaredEuclidean<f64>>(k).execute().iter().map(|r| r.item).collect())
-        .collect())
+/// A kd-tree over a cloud for k-nearest-neighbour queries (built once, queried in parallel).
+pub(crate) struct NeighbourIndex {
+    entries: Vec<[f64; 3]>,
+    tree: NeighbourTree,
 }
 
-/// The `k` nearest points of `points_m` to each of `queries_m`, sorted by distance.
-pub(crate) fn k_nearest_of(points_m: &[DVec3], queries_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>>> {
-    let k = NonZero::new(k.min(points_m.len()))
-        .ok_or_else(|| Error::InvalidInput("k-nearest neighbours of an empty cloud or with k = 0".into()))?;
-    let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
-    let tree: NeighbourTree = NeighbourTree::new_from_slice(&entries)
-        .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
-    Ok(queries_m
-        .par_iter()
-        .map(|q| {
-            let q = q.to_array();
-            tree.query(&q).nearest_n::<SquaredEuclidean<f64>>(k).execute().iter().map(|r| r.item).collect()
-        })
-        .collect())
+impl NeighbourIndex {
+    /// Index `points_m` (every point must be finite).
+    pub fn new(points_m: &[DVec3]) -> Result<Self> {
+        if let Some(i) = points_m.iter().position(|p| !p.is_finite()) {
+            return Err(Error::InvalidInput(format!("point {i} is not finite: {:?}", points_m[i])));
+        }
+        let entries: Vec<[f64; 3]> = points_m.iter().map(|p| p.to_array()).collect();
+        let tree: NeighbourTree = NeighbourTree::new_from_slice(&entries)
+            .map_err(|e| Error::InvalidInput(format!("kd-tree construction failed: {e:?}")))?;
+        Ok(Self { entries, tree })
+    }
+
+    fn k(&self, k: usize) -> Result<NonZero<usize>> {
+        NonZero::new(k.min(self.entries.len()))
+            .ok_or_else(|| Error::InvalidInput("k-nearest neighbours of an empty cloud or with k = 0".into()))
+    }
+
+    fn query(&self, q: &[f64; 3], k: NonZero<usize>) -> Vec<u32> {
+        self.tree.query(q).nearest_n::<SquaredEuclidean<f64>>(k).execute().iter().map(|r| r.item).collect()
+    }
+
+    /// The `k` nearest indexed points to every indexed point (itself first), sorted by distance.
+    pub fn all(&self, k: usize) -> Result<Vec<Vec<u32>>> {
+        let k = self.k(k)?;
+        Ok(self.entries.par_iter().map(|q| self.query(q, k)).collect())
+    }
+
+    /// The `k` nearest indexed points with `keep[i]` to each query, sorted by distance (fewer when
+    /// fewer are kept): the kept prefix of ever longer neighbour lists.
+    pub fn kept_of(&self, queries_m: &[DVec3], k: usize, keep: &[bool]) -> Result<Vec<Vec<u32>>> {
+        self.k(k)?;
+        Ok(queries_m
+            .par_iter()
+            .map(|q| {
+                let q = q.to_array();
+                let mut n = k + 4;
+                loop {
+                    let n_clamped = n.min(self.entries.len());
+                    let list = NonZero::new(n_clamped).map_or_else(Vec::new, |n| self.query(&q, n));
+                    let kept: Vec<u32> = list.iter().copied().filter(|&i| keep[i as usize]).take(k).collect();
+                    if kept.len() == k || n_clamped == self.entries.len() {
+                        return kept;
+                    }
+                    n *= 2;
+                }
+            })
+            .collect())
+    }
+}
+
+/// Indices of the `k` nearest points of `points_m` to every point (itself first), sorted by distance.
+pub(crate) fn k_nearest_all(points_m: &[DVec3], k: usize) -> Result<Vec<Vec<u32>>> {
+    NeighbourIndex::new(points_m)?.all(k)
 }
 
 /// One normal per point, `None` where the neighbourhood does not define a plane.

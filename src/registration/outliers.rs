@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::normals::{k_nearest_all, k_nearest_of, normals_from_neighbour_lists, NormalConfig};
+use super::normals::{k_nearest_all, normals_from_neighbour_lists, NeighbourIndex, NormalConfig};
 use crate::Result;
 
 /// Options of [`remove_statistical_outliers`].
@@ -65,8 +65,8 @@ pub(crate) struct CleanedWithNormals {
 }
 
 /// [`remove_statistical_outliers`] followed by [`super::estimate_normals`] of the kept points, sharing
-/// one k-NN pass: a kept point whose neighbour list lost no point has the same neighbours among the
-/// kept ones, so only the others are queried again.
+/// one kd-tree: a kept point whose neighbour list lost no point has the same neighbours among the
+/// kept ones; the others take the kept prefix of a longer list from the same tree.
 pub(crate) fn remove_outliers_with_normals(
     points_m: &[DVec3],
     outliers: &OutlierConfig,
@@ -79,7 +79,8 @@ pub(crate) fn remove_outliers_with_normals(
         let n = super::estimate_normals(&kept, normals)?;
         return Ok(CleanedWithNormals { kept_indices, normals: n });
     }
-    let neighbours = k_nearest_all(points_m, k)?;
+    let index = NeighbourIndex::new(points_m)?;
+    let neighbours = index.all(k)?;
     let keep = inlier_mask(points_m, &neighbours, outliers);
     let mut new_index = vec![u32::MAX; points_m.len()];
     let mut kept = Vec::new();
@@ -101,9 +102,10 @@ pub(crate) fn remove_outliers_with_normals(
         }
     }
     if !stale.is_empty() {
+        // The kept prefix of longer lists from the same tree (no second tree over the kept points).
         let queries: Vec<DVec3> = stale.iter().map(|&(_, p)| p).collect();
-        for ((slot, _), list) in stale.iter().zip(k_nearest_of(&kept, &queries, normals.k_neighbours)?) {
-            lists[*slot] = list;
+        for ((slot, _), list) in stale.iter().zip(index.kept_of(&queries, normals.k_neighbours, &keep)?) {
+            lists[*slot] = list.iter().map(|&j| new_index[j as usize]).collect();
         }
     }
     let n = normals_from_neighbour_lists(&kept, &lists, normals);
@@ -124,5 +126,32 @@ mod tests {
         assert_eq!(kept.len(), 400);
         assert!(kept.iter().all(|p| p.length() < 10.0));
         assert_eq!(kept[37], DVec3::new(17.0 * 0.1, 0.1, 0.0), "input order kept");
+    }
+
+    #[test]
+    fn shared_pass_normals_equal_normals_of_the_kept_points() {
+        // A wavy surface and a strict threshold, so many removed points sit in kept points' lists.
+        let pts: Vec<DVec3> = (0..900)
+            .map(|i| {
+                let (u, v) = (f64::from(i % 30) * 0.2, f64::from(i / 30) * 0.2);
+                let lift = if i % 7 == 0 { 0.15 } else { 0.0 };
+                DVec3::new(u, v, (u * 0.7).sin() * 0.3 + (v * 0.4).cos() * 0.2 + lift)
+            })
+            .collect();
+        let outliers = OutlierConfig { k_neighbours: 8, std_ratio: 0.3 };
+        let normal_config = NormalConfig { sensor_origin_m: DVec3::new(3.0, 3.0, 10.0), ..NormalConfig::default() };
+        let cleaned = remove_outliers_with_normals(&pts, &outliers, &normal_config).unwrap_or_default();
+        let kept: Vec<DVec3> = cleaned.kept_indices.iter().map(|&i| pts[i as usize]).collect();
+        assert_eq!(kept, remove_statistical_outliers(&pts, &outliers).unwrap_or_default());
+        assert!(kept.len() < 850 && kept.len() > 300, "{} kept", kept.len());
+        let direct = super::super::estimate_normals(&kept, &normal_config).unwrap_or_default();
+        assert_eq!(direct.len(), cleaned.normals.len());
+        for (i, (a, b)) in cleaned.normals.iter().zip(&direct).enumerate() {
+            match (a, b) {
+                (Some(a), Some(b)) => assert!((*a - *b).length() < 1e-9, "point {i}: {a:?} vs {b:?}"),
+                (None, None) => {}
+                _ => panic!("point {i}: {a:?} vs {b:?}"),
+            }
+        }
     }
 }
