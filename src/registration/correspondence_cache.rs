@@ -21,9 +21,10 @@ const MARGIN: f64 = 1e-9;
 pub(crate) struct CacheSlot {
     /// Where the point was searched, metres.
     at_m: DVec3,
-    /// The answer (NO_NEIGHBOUR when none: such points are searched again every time).
+    /// The answer (NO_NEIGHBOUR when none).
     index: u32,
-    /// No other target point was nearer to `at_m` than this, metres.
+    /// No other target point (no point at all, without an answer) was nearer to `at_m` than this,
+    /// metres; 0 = never searched.
     clearance_m: f64,
 }
 
@@ -54,20 +55,22 @@ impl CacheSlot {
     /// grid's radius: [`VoxelHashGrid::nearest`]'s answer, from the cache when it certifies it.
     #[inline]
     pub fn nearest(&mut self, grid: &VoxelHashGrid, target_m: &[DVec3], query_m: DVec3) -> Option<u32> {
-        if let Some(&q) = target_m.get(self.index as usize) {
-            let moved_m = (query_m - self.at_m).length();
-            // The same expression as the grid's scan, so the radius test is bit-identical.
-            let distance_sq_m2 = (query_m - q).length_squared();
-            if (distance_sq_m2.sqrt() + moved_m) * (1.0 + MARGIN) < self.clearance_m {
-                let radius_m = grid.radius_m();
-                return (distance_sq_m2 <= radius_m * radius_m).then_some(self.index);
+        let moved_m = (query_m - self.at_m).length();
+        let radius_m = grid.radius_m();
+        match target_m.get(self.index as usize) {
+            Some(&q) => {
+                // The same expression as the grid's scan, so the radius test is bit-identical.
+                let distance_sq_m2 = (query_m - q).length_squared();
+                if (distance_sq_m2.sqrt() + moved_m) * (1.0 + MARGIN) < self.clearance_m {
+                    return (distance_sq_m2 <= radius_m * radius_m).then_some(self.index);
+                }
             }
+            // No answer last time: still none while every point stays beyond the radius.
+            None if (radius_m + moved_m) * (1.0 + MARGIN) < self.clearance_m => return None,
+            None => {}
         }
         let (hit, clearance_m) = grid.nearest_with_clearance(query_m);
-        *self = match hit {
-            Some(h) => CacheSlot { at_m: query_m, index: h.index, clearance_m },
-            None => NEVER,
-        };
+        *self = CacheSlot { at_m: query_m, index: hit.map_or(NO_NEIGHBOUR, |h| h.index), clearance_m };
         hit.map(|h| h.index)
     }
 }

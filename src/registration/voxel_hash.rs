@@ -195,8 +195,15 @@ impl VoxelHashGrid {
         };
         let mut best_index = NO_NEIGHBOUR;
         let mut best_sq_m2 = f64::INFINITY;
-        // Points beyond the 27-cell block are at least one cell edge away.
-        let mut clear_sq_m2 = radius_sq_m2 * SHRINK;
+        // Points beyond the 27-cell block are at least one cell edge plus the query's smallest gap to
+        // its own cell's faces away.
+        let mut clear_sq_m2 = if CLEARANCE {
+            let margin = [inside.x, inside.y, inside.z].iter().map(|&f| f.min(1.0 - f)).fold(f64::INFINITY, f64::min);
+            let beyond_m = self.radius_m * (1.0 + margin.max(0.0));
+            beyond_m * beyond_m * SHRINK
+        } else {
+            0.0
+        };
         let mut scan = |key: [i32; 3], best_index: &mut u32, best_sq_m2: &mut f64| {
             let Some((start, count)) = self.find_cell(key) else { return };
             for &(p, index) in &self.sorted[start..start + count] {
