@@ -58,6 +58,13 @@ pub fn emit(text: &str) -> anyhow::Result<()> {
 }
 
 fn main() -> ExitCode {
+    // Mesa's device-select Vulkan layer asks a Wayland display to order the GPUs and, on a headless
+    // machine without XDG_RUNTIME_DIR, prints "error: XDG_RUNTIME_DIR is invalid" on every adapter
+    // probe (even `--backend auto` on the CPU). georay picks its adapter itself, so the layer is
+    // turned off there. Set before any thread exists.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() && std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     tracing_subscriber::fmt()
         // Warnings (skipped images, repeated timestamps...) show unless RUST_LOG says otherwise.
         .with_env_filter(
