@@ -12,6 +12,7 @@ mod pcd;
 mod ply;
 mod ply_binary;
 mod raster;
+mod write_any;
 
 use std::path::{Path, PathBuf};
 
@@ -27,6 +28,7 @@ pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{
     read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,
 };
+pub use write_any::write_point_cloud;
 
 use crate::{Error, Result};
 

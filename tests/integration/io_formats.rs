@@ -49,6 +49,27 @@ fn io_ply_ascii_and_binary_round_trip() {
 }
 
 #[test]
+fn io_write_point_cloud_picks_the_format_by_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = cloud(300);
+    for (name, tol_m) in [("c.laz", 5e-4), ("c.las", 5e-4), ("c.ply", 0.0), ("c.bin", 0.01)] {
+        let path = dir.path().join(name);
+        georay::io::write_point_cloud(&path, &c).unwrap();
+        let back = georay::io::read_point_cloud(&path).unwrap();
+        assert_eq!(back.len(), c.len(), "{name}");
+        let worst = back.positions_m.iter().zip(&c.positions_m).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+        assert!(worst <= tol_m, "{name}: {worst} m");
+        if name.starts_with("c.la") {
+            assert_eq!(back.rgb_u16, c.rgb_u16, "{name}");
+            assert_eq!(back.extra_field("range_m").map(|f| &f.values), Some(&c.extra[0].values), "{name}");
+        }
+    }
+    let pcd = dir.path().join("c.pcd");
+    let err = georay::io::write_point_cloud(&pcd, &c).unwrap_err().to_string();
+    assert!(err.contains("c.pcd") && !pcd.exists(), "{err}");
+}
+
+#[test]
 fn io_ply_and_pcd_of_the_same_real_scan_agree() {
     let Some(dir) = shared_data("koide_gicp_pair") else {
         return;

@@ -47,6 +47,10 @@ pub struct Args {
     /// Where the ICP iterations run (neighbours and normal-equation sums; the GPU keeps both clouds resident).
     #[arg(long, value_enum, default_value = "auto")]
     backend: georay::Backend,
+    /// Also write the source cloud moved into the target frame (every point and attribute; .las, .laz,
+    /// .ply or .bin by extension), atomically.
+    #[arg(long, value_name = "FILE")]
+    aligned_out: Option<PathBuf>,
     /// Print a JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -57,7 +61,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
     // Both files at once (this also starts rayon's workers before the registration is timed).
     let (source, target) = rayon::join(|| read(&args.source), || read(&args.target));
-    let (source, target) = (source?.positions_m, target?.positions_m);
+    let (source_cloud, target) = (source?, target?.positions_m);
+    let source = &source_cloud.positions_m;
+    if let Some(out) = &args.aligned_out {
+        // Inputs are never touched: refuse to write over either of them.
+        let same = |a: &PathBuf| std::fs::canonicalize(a).ok() == std::fs::canonicalize(out).ok();
+        if out.exists() && (same(&args.source) || same(&args.target)) {
+            anyhow::bail!("--aligned-out {} would overwrite an input", out.display());
+        }
+        if georay::io::PointFormat::from_path(out).is_none_or(|f| f == georay::io::PointFormat::Pcd) {
+            anyhow::bail!("--aligned-out {}: give a .las, .laz, .ply or .bin name", out.display());
+        }
+    }
     let init = match &args.init {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -80,18 +95,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
     let start = std::time::Instant::now();
     let TimedRegistration { result, timings } =
-        register_timed(&source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
+        register_timed(source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
     let elapsed_s = start.elapsed().as_secs_f64();
+    let source_points = source.len();
+    if let Some(out) = &args.aligned_out {
+        let mut aligned = source_cloud;
+        for p in &mut aligned.positions_m {
+            *p = result.target_from_source.transform_point(*p);
+        }
+        georay::io::write_point_cloud(out, &aligned).with_context(|| format!("cannot write {}", out.display()))?;
+    }
     let matrix = matrix_text(&result.target_from_source);
     if args.json {
         let rows: Vec<Vec<f64>> =
             matrix.lines().map(|l| l.split_whitespace().filter_map(|v| v.parse().ok()).collect()).collect();
         let v = serde_json::json!({
             "source": args.source, "target": args.target,
-            "source_points": source.len(), "target_points": target.len(),
+            "source_points": source_points, "target_points": target.len(),
             "backend": if gpu.is_some() { "gpu" } else { "cpu" },
             "target_from_source_matrix": rows, "result": result, "elapsed_s": elapsed_s,
             "preprocess_s": timings.preprocess_s, "icp_s": timings.icp_s, "timings": timings,
+            "aligned_out": args.aligned_out,
         });
         crate::emit(&serde_json::to_string_pretty(&v)?)?;
     } else {
