@@ -4,6 +4,7 @@ mod glob;
 mod image_times;
 pub mod kitti_calib;
 pub mod project_file;
+mod trajectory_spec;
 mod validate;
 
 pub use image_times::{read_image_times, write_image_times, ImageTime};

@@ -1,7 +1,7 @@
 //! `georay colorize` through the real binary: the --json summary against the output LAZ, input left
-//! untouched and no temporary files, every policy, streaming (small chunks vs one chunk), camera
-//! masks, bad inputs (garbage image, images outside the trajectory, missing / bad project file);
-//! the real KITTI frame is in colorize_kitti.rs (same helpers).
+//! untouched and no temporary files, every policy, streaming (small chunks vs one chunk), bad inputs
+//! (garbage image, images outside the trajectory, missing / bad project file); camera masks are in
+//! colorize_masks.rs and the real KITTI frame in colorize_kitti.rs (same helpers).
 //!
 //! The simulated corridor (`georay sim`, 40 m, 160x100 px images) is generated once per test run
 //! and decimated to every [`DECIMATE`]-th point so each colorize run takes about a second.
@@ -11,21 +11,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use georay::camera::{BrownConrady, Camera, Intrinsics};
 use georay::fusion::colorize::{IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
-use georay::fusion::image_catalog::ImageCatalog;
-use georay::fusion::projection::project_world_points;
-use georay::fusion::sensors::project_trajectory;
 use georay::io::{read_point_cloud, ExtraValues, LasWriteOptions, LasWriter, PointChunk};
-use georay::project::Project;
 
 const BIN: &str = env!("CARGO_BIN_EXE_georay");
 /// Keep every n-th simulated LiDAR point (623k -> 62k on the 40 m corridor).
 const DECIMATE: usize = 10;
-const SIM_IMAGE_W: u32 = 160;
-const SIM_IMAGE_H: u32 = 100;
+pub(crate) const SIM_IMAGE_W: u32 = 160;
+pub(crate) const SIM_IMAGE_H: u32 = 100;
 /// 3 cameras x 3 images on the 40 m corridor (2.5 s of drive, one frame per second).
-const SIM_IMAGES: u64 = 9;
+pub(crate) const SIM_IMAGES: u64 = 9;
 pub(crate) const UNCOLOURED: u32 = u32::MAX;
 /// Measured 37 % of the corridor's points coloured (the rest is out of every camera's view or
 /// hidden); a floor well under it.
@@ -37,18 +32,18 @@ const MAX_SMALL_CHUNK_EXTRA_VIEWS: f64 = 0.2;
 // ---------------------------------------------------------------- helpers
 
 /// Run the binary with warnings on; never a panic, whatever the outcome.
-fn georay(args: &[&str]) -> Output {
+pub(crate) fn georay(args: &[&str]) -> Output {
     let out = Command::new(BIN).args(args).env("RUST_LOG", "warn").output().expect("run georay");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "georay {args:?} panicked:\n{stderr}");
     out
 }
 
-fn stderr(out: &Output) -> String {
+pub(crate) fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-fn s(p: &Path) -> &str {
+pub(crate) fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
@@ -98,7 +93,7 @@ fn copy_dir(from: &Path, to: &Path) {
 }
 
 /// A private copy of the corridor.
-fn sim_copy() -> tempfile::TempDir {
+pub(crate) fn sim_copy() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     copy_dir(base_sim(), dir.path());
     dir
@@ -290,73 +285,6 @@ fn colorize_cli_small_chunks_only_add_views_missing_far_occluders() {
     assert_eq!(n(&d_summary, "chunks_without_images"), 0);
 }
 
-// ---------------------------------------------------------------- 2: masks
-
-fn write_mask(path: &Path, w: u32, h: u32, usable_rows: u32) {
-    let img = image::GrayImage::from_fn(w, h, |_, y| image::Luma([if y < usable_rows { 255 } else { 0 }]));
-    img.save(path).unwrap();
-}
-
-#[test]
-fn colorize_cli_mask_blanks_bottom_half() {
-    let dir = sim_copy();
-    let project_path = dir.path().join("project.toml");
-    let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
-    let (_, unmasked) = colorize(&project_path, &dir.path().join("unmasked.laz"), &[]);
-
-    let mut project = Project::load(&project_path).unwrap();
-    std::fs::create_dir(dir.path().join("masks")).unwrap();
-    let half = SIM_IMAGE_H / 2;
-    for cam in &mut project.cameras {
-        let mask = dir.path().join("masks").join(format!("{}.png", cam.name));
-        write_mask(&mask, SIM_IMAGE_W, SIM_IMAGE_H, half);
-        cam.mask = Some(mask);
-    }
-    project.save(&project_path).unwrap();
-    let (summary, masked) = colorize(&project_path, &dir.path().join("masked.laz"), &[]);
-    check_output(&summary, &masked, &input, SIM_IMAGES);
-
-    // Every coloured point projects, in its colour image, into the upper (usable) half.
-    let project = Project::load(&project_path).unwrap();
-    let catalogue = ImageCatalog::for_colorize(&project, &project_trajectory(&project).unwrap()).unwrap();
-    let mut coloured = 0usize;
-    for (i, &id) in masked.image_id.iter().enumerate() {
-        if id == UNCOLOURED {
-            continue;
-        }
-        coloured += 1;
-        let im = &catalogue.images[id as usize];
-        let p = project_world_points(
-            None,
-            &catalogue.cameras[im.camera_index].camera,
-            &im.camera_from_world,
-            &input.positions_m[i..=i],
-        )
-        .unwrap()[0];
-        assert_eq!(p.code, 0, "point {i} coloured by image {id} that does not see it");
-        let row = (p.v_px + 0.5).floor();
-        assert!(row < half as f32, "point {i} coloured from masked row {row} of image {id}");
-    }
-    // The mask can only remove views.
-    for i in 0..input.len() {
-        assert!(masked.view_count[i] <= unmasked.view_count[i], "point {i}: mask added a view");
-    }
-    let unmasked_coloured = unmasked.image_id.iter().filter(|&&id| id != UNCOLOURED).count();
-    eprintln!("mask bottom half: {coloured} coloured vs {unmasked_coloured} unmasked");
-    assert!(coloured > 0 && coloured < unmasked_coloured * 9 / 10, "{coloured} vs {unmasked_coloured}");
-
-    // A mask of the wrong size is an error naming it.
-    let mut project = project;
-    let bad = dir.path().join("masks/wrong_size.png");
-    write_mask(&bad, SIM_IMAGE_W / 2, SIM_IMAGE_H / 2, 10);
-    project.cameras[1].mask = Some(bad.clone());
-    project.save(&project_path).unwrap();
-    let run = georay(&["colorize", s(&project_path), "--out", s(&dir.path().join("bad.laz")), "--backend", "cpu"]);
-    assert!(!run.status.success(), "wrong-size mask accepted");
-    assert!(stderr(&run).contains("wrong_size.png"), "error does not name the mask: {}", stderr(&run));
-    assert!(!dir.path().join("bad.laz").exists(), "failed run left an output");
-}
-
 // ---------------------------------------------------------------- 3: bad input
 
 #[test]
@@ -431,29 +359,4 @@ fn colorize_cli_missing_or_bad_project_file_names_it() {
     assert!(!run.status.success());
     assert!(stderr(&run).contains("nothing_here.laz"), "{}", stderr(&run));
     assert!(!out.exists());
-}
-
-// ---------------------------------------------------------------- mask reading (fixed bugs)
-
-#[test]
-fn colorize_mask_is_nonzero_at_file_bit_depth_and_false_outside() {
-    use georay::fusion::colorize_images::read_mask;
-    let dir = tempfile::tempdir().unwrap();
-    let camera = Camera::pinhole(4, 2, Intrinsics { fx: 4.0, fy: 4.0, cx: 2.0, cy: 1.0 }, BrownConrady::default());
-    // 16-bit mask: value 1 is non-zero (usable) although it rounds to 0 in 8 bits; last column 0.
-    let img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(4, 2, |x, _| image::Luma([u16::from(x < 3)]));
-    let path = dir.path().join("mask16.png");
-    img.save(&path).unwrap();
-    let mask = read_mask(&path, &camera).unwrap();
-    assert!(mask.allows(0.0, 0.0) && mask.allows(2.0, 1.0), "16-bit value 1 read as masked");
-    assert!(!mask.allows(3.0, 0.0), "zero pixel usable");
-    // Past the right edge of row 0 must not read row 1's first (usable) pixel; nor negative clamp.
-    assert!(!mask.allows(3.6, 0.0), "column 4 wrapped onto the next row");
-    assert!(!mask.allows(-3.0, 0.0), "negative column clamped onto column 0");
-    assert!(!mask.allows(0.0, 1.6), "row below the mask usable");
-    // Not an image: an error naming the file.
-    let junk = dir.path().join("junk_mask.png");
-    std::fs::write(&junk, b"junk").unwrap();
-    let e = read_mask(&junk, &camera).unwrap_err().to_string();
-    assert!(e.contains("junk_mask.png"), "{e}");
 }
