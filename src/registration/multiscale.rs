@@ -222,9 +222,6 @@ pub fn register_timed(
     let started = Instant::now();
     let mut clock = started;
     let pipeline = gpu.map(IcpReducePipeline::new).transpose()?;
-    // The finest clouds are cut (and the target cleaned of outliers) once. Coarser stages downsample the
-    // finest centroids weighted by their raw point counts (the raw centroid where voxels nest, close to
-    // it elsewhere): unweighted centroids of centroids once made the 2.5x stage cycle without converging.
     let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
     // The finest clouds are cut, cleaned and given normals once. Coarser stages downsample them
     // weighted by their raw point counts (the raw centroid where voxels nest, close to it elsewhere:
