@@ -28,7 +28,7 @@ pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{
     read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,
 };
-pub use write_any::write_point_cloud;
+pub use write_any::{point_cloud_output_format, write_point_cloud};
 
 use crate::{Error, Result};
 

@@ -20,6 +20,18 @@ fn las_extra_type(values: &ExtraValues) -> Option<ExtraType> {
     })
 }
 
+/// The format [`write_point_cloud`] would write `path` in; an error naming the file when it writes
+/// none (callers check before long work).
+pub fn point_cloud_output_format(path: &Path) -> Result<PointFormat> {
+    match PointFormat::from_path(path) {
+        Some(PointFormat::Pcd) | None => Err(Error::Unsupported {
+            path: path.into(),
+            message: "point cloud output needs a .las, .laz, .ply or .bin name".into(),
+        }),
+        Some(f) => Ok(f),
+    }
+}
+
 /// Writes `chunk` to `path` atomically, as LAS/LAZ (standard fields, the extra fields LAS extra bytes
 /// can hold unchanged), binary PLY (every field) or KITTI .bin (positions and reflectance), by
 /// extension. PCD is read-only here: an error names the file.
@@ -43,9 +55,6 @@ pub fn write_point_cloud(path: &Path, chunk: &PointChunk) -> Result<()> {
         }
         Some(PointFormat::Ply) => write_ply(path, chunk, PlyEncoding::BinaryLittleEndian),
         Some(PointFormat::KittiBin) => write_kitti_bin(path, chunk),
-        Some(PointFormat::Pcd) | None => Err(Error::Unsupported {
-            path: path.into(),
-            message: "point cloud output needs a .las, .laz, .ply or .bin name".into(),
-        }),
+        Some(PointFormat::Pcd) | None => point_cloud_output_format(path).map(|_| ()),
     }
 }

@@ -69,9 +69,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if out.exists() && (same(&args.source) || same(&args.target)) {
             anyhow::bail!("--aligned-out {} would overwrite an input", out.display());
         }
-        if georay::io::PointFormat::from_path(out).is_none_or(|f| f == georay::io::PointFormat::Pcd) {
-            anyhow::bail!("--aligned-out {}: give a .las, .laz, .ply or .bin name", out.display());
-        }
+        georay::io::point_cloud_output_format(out).context("--aligned-out")?;
     }
     let init = match &args.init {
         Some(path) => {
