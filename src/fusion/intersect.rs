@@ -277,7 +277,7 @@ fn pixels_per_radian(camera: &Camera) -> f64 {
 
 /// Eigenvalues of a symmetric 3x3 matrix, ascending (the registration Jacobi solver; rows as arrays).
 fn symmetric_eigenvalues(m: &DMat3) -> [f64; 3] {
-    crate::registration::linalg::symmetric_eigen(&m.transpose().to_cols_array_2d()).0
+    crate::geometry::linalg::symmetric_eigen(&m.transpose().to_cols_array_2d()).0
 }
 
 #[cfg(test)]

@@ -1,9 +1,10 @@
-//! The one place a wgpu device is made (GpuContext), the shader table, kernel and buffer helpers.
+//! The one place a wgpu device is made (GpuContext), the resolved backend, kernel and buffer helpers.
+//! It knows no kernel: each kernel module hands [`ComputeKernel`] its own WGSL.
 
 mod buffers;
 mod context;
 mod pipeline;
-mod shaders;
+mod resolved;
 
 pub use buffers::{
     map_bytes_within_binding, read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel,
@@ -11,4 +12,4 @@ pub use buffers::{
 };
 pub use context::{AdapterSummary, GpuContext};
 pub use pipeline::ComputeKernel;
-pub use shaders::{shader_source, SHADERS};
+pub use resolved::{Compute, ResolvedBackend};

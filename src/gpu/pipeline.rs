@@ -1,6 +1,6 @@
-//! ComputeKernel: one WGSL entry point compiled from the shader table, bound and dispatched.
+//! ComputeKernel: one WGSL entry point compiled from its source, bound and dispatched.
 
-use super::{shader_source, GpuContext};
+use super::GpuContext;
 use crate::{Error, Result};
 
 /// A compiled compute pipeline (layout derived from the shader) and its bind group layout 0.
@@ -14,12 +14,14 @@ pub struct ComputeKernel {
 }
 
 impl ComputeKernel {
-    /// Compile kernel `name` from [`super::SHADERS`], entry point `name`.
-    pub fn new(ctx: &GpuContext, name: &'static str) -> Result<Self> {
-        let source = shader_source(name).ok_or_else(|| Error::Gpu(format!("{name}.wgsl missing")))?;
+    /// Compile `wgsl`, entry point `name`. Shader and pipeline validation errors are caught by an
+    /// error scope and returned as [`Error::Gpu`] (wgpu would otherwise panic in its uncaptured-error
+    /// handler).
+    pub fn new(ctx: &GpuContext, name: &'static str, wgsl: &str) -> Result<Self> {
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(name),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
+            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
         });
         let pipeline = ctx.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(name),
@@ -30,6 +32,9 @@ impl ComputeKernel {
             cache: None,
         });
         let layout = pipeline.get_bind_group_layout(0);
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("kernel {name}: {error}")));
+        }
         Ok(Self { name, pipeline, layout })
     }
 

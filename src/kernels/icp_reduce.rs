@@ -284,7 +284,7 @@ pub struct IcpReducePipeline {
 impl IcpReducePipeline {
     /// Compile both kernels on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let kernel = ComputeKernel::new(ctx, "icp_reduce")?;
+        let kernel = ComputeKernel::new(ctx, "icp_reduce", WGSL)?;
         let by_binding = ctx.max_binding_bytes() / 16;
         let by_groups = u64::from(ctx.adapter.max_compute_workgroups_per_dimension) * SUMS_LANES as u64;
         let max_points_per_chunk = (by_binding.min(by_groups) as usize / SUMS_LANES) * SUMS_LANES;

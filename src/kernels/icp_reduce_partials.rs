@@ -29,7 +29,7 @@ pub struct IcpReducePartialsPipeline {
 impl IcpReducePartialsPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        Ok(Self { kernel: ComputeKernel::new(ctx, "icp_reduce_partials")? })
+        Ok(Self { kernel: ComputeKernel::new(ctx, "icp_reduce_partials", WGSL)? })
     }
 
     /// The bind group summing `partial_count` partials of `partials` into `sums`.

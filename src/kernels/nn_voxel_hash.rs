@@ -108,7 +108,7 @@ pub struct NnVoxelHashPipeline {
 impl NnVoxelHashPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let kernel = ComputeKernel::new(ctx, "nn_voxel_hash")?;
+        let kernel = ComputeKernel::new(ctx, "nn_voxel_hash", WGSL)?;
         let max_queries_per_dispatch = ctx.max_items_per_dispatch(QUERY_BYTES, WORKGROUP_SIZE);
         Ok(Self { kernel, max_queries_per_dispatch })
     }

@@ -7,6 +7,9 @@ use crate::gpu::{
 };
 use crate::{Error, Result};
 
+/// The kernel's WGSL.
+pub const WGSL: &str = include_str!("../../shaders/project_points.wgsl");
+
 /// Uniform parameters. Keep in sync with shaders/project_points.wgsl (ProjectParams).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -74,7 +77,7 @@ pub struct ProjectPointsPipeline {
 impl ProjectPointsPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let kernel = ComputeKernel::new(ctx, "project_points")?;
+        let kernel = ComputeKernel::new(ctx, "project_points", WGSL)?;
         // Outputs are the largest binding.
         let max_points_per_dispatch = ctx.max_items_per_dispatch(OUTPUT_BYTES_PER_POINT, WORKGROUP_SIZE);
         Ok(Self { kernel, max_points_per_dispatch })

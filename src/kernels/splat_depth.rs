@@ -48,7 +48,7 @@ pub struct SplatDepthPipeline {
 impl SplatDepthPipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let kernel = ComputeKernel::new(ctx, "splat_depth")?;
+        let kernel = ComputeKernel::new(ctx, "splat_depth", WGSL)?;
         let max_binding_bytes = ctx.max_binding_bytes();
         let max_points_per_dispatch = ctx.max_items_per_dispatch(INPUT_BYTES_PER_POINT, WORKGROUP_SIZE);
         let project = ProjectPointsPipeline::new(ctx)?;

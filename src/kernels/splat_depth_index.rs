@@ -74,13 +74,7 @@ impl SplatDepthIndexPipeline {
                 ctx.adapter.name
             )));
         }
-        // The scope catches a rejected shader (and the layout query on the invalid pipeline).
-        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let kernel = ComputeKernel::new(ctx, "splat_depth_index");
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("splat_depth_index does not compile on {}: {e}", ctx.adapter.name)));
-        }
-        let kernel = kernel?;
+        let kernel = ComputeKernel::new(ctx, "splat_depth_index", WGSL)?;
         let max_binding_bytes = ctx.max_binding_bytes();
         let max_points_per_dispatch = ctx.max_items_per_dispatch(INPUT_BYTES_PER_POINT, WORKGROUP_SIZE);
         Ok(Self { kernel, max_points_per_dispatch, max_binding_bytes })

@@ -8,6 +8,9 @@ use crate::gpu::{
 use crate::kernels::project_points::ProjectedPoint;
 use crate::{Error, Result};
 
+/// The kernel's WGSL.
+pub const WGSL: &str = include_str!("../../shaders/visibility_sample.wgsl");
+
 /// Uniform parameters. Keep in sync with shaders/visibility_sample.wgsl (VisibilityParams).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -77,7 +80,7 @@ pub struct VisibilitySamplePipeline {
 impl VisibilitySamplePipeline {
     /// Compile the kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let kernel = ComputeKernel::new(ctx, "visibility_sample")?;
+        let kernel = ComputeKernel::new(ctx, "visibility_sample", WGSL)?;
         let max_binding_bytes = ctx.max_binding_bytes();
         let max_points_per_dispatch = ctx.max_items_per_dispatch(BYTES_PER_POINT, WORKGROUP_SIZE);
         let dummy_depth = storage_buffer_with_sentinel(&ctx.device, "visibility_sample no depth", BYTES_PER_PIXEL);

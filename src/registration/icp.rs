@@ -5,10 +5,10 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 pub(crate) use super::gather::{Accumulate, CpuSums, IterationSums};
-use super::linalg::{horn_rotation, rotation_from_rotvec, solve_psd, symmetric_eigen};
 use super::sums::Sums;
 use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
 use super::RegistrationResult;
+use crate::geometry::linalg::{horn_rotation, rotation_from_rotvec, solve_psd, symmetric_eigen};
 use crate::geometry::Pose;
 use crate::{Error, Result};
 

@@ -2,12 +2,10 @@
 //! multi-scale ICP (kept KISS-ICP sized).
 
 mod correspondence_cache;
-pub mod eigen3;
 mod gather;
 pub mod gpu_icp;
 pub mod gpu_nn;
 pub mod icp;
-pub mod linalg;
 pub mod multiscale;
 pub mod normals;
 pub mod outliers;

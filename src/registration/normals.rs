@@ -7,7 +7,7 @@ use glam::DVec3;
 use kiddo::{Eytzinger, KdTree, SquaredEuclidean, VecOfArenas};
 use rayon::prelude::*;
 
-use super::eigen3::smallest_eigenvector;
+use crate::geometry::linalg::smallest_eigenvector;
 use crate::{Error, Result};
 
 /// kiddo's immutable tree with 16-point leaves (its default is 32): 7 % less CPU for the k = 10

@@ -1,6 +1,6 @@
 //! Every compute shader parses and validates with naga, no GPU needed; the table covers shaders/.
 
-use georay::gpu::SHADERS;
+use georay::kernels::SHADERS;
 
 #[test]
 fn every_wgsl_file_validates_with_naga() {
@@ -30,5 +30,5 @@ fn shader_table_lists_every_file_in_shaders_folder() {
     on_disk.sort();
     let mut listed: Vec<String> = SHADERS.iter().map(|(n, _)| n.to_string()).collect();
     listed.sort();
-    assert_eq!(on_disk, listed, "gpu::SHADERS must list every shaders/*.wgsl");
+    assert_eq!(on_disk, listed, "kernels::SHADERS must list every shaders/*.wgsl");
 }
