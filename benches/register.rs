@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use criterion::Criterion;
 use georay::geometry::Pose;
-use georay::gpu::GpuContext;
-use georay::registration::{register_on, MultiScaleConfig};
+use georay::gpu::{GpuContext, ResolvedBackend};
+use georay::registration::{register, MultiScaleConfig};
 use glam::DVec3;
 
 /// `GEORAY_DATA`, else `../shared/data` beside the checkout.
@@ -51,11 +51,11 @@ pub fn bench(c: &mut Criterion) {
     for (name, source, target) in pairs() {
         eprintln!("register bench {name}: {} source, {} target points", source.len(), target.len());
         group.bench_function(format!("{name}_cpu"), |b| {
-            b.iter(|| register_on(&source, &target, Pose::IDENTITY, &config, None).unwrap())
+            b.iter(|| register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::cpu()).unwrap())
         });
         if let Some(ctx) = &gpu {
             group.bench_function(format!("{name}_gpu"), |b| {
-                b.iter(|| register_on(&source, &target, Pose::IDENTITY, &config, Some(ctx)).unwrap())
+                b.iter(|| register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::gpu(ctx)).unwrap())
             });
         }
     }

@@ -4,9 +4,9 @@
 
 use rayon::prelude::*;
 
-use super::nn_voxel_hash::{nearest_sorted, NnVoxelHashTables};
+use super::nn_voxel_hash::nearest_sorted;
+use crate::geometry::voxel_hash_layout::{NnVoxelHashTables, NO_NEIGHBOUR};
 use crate::kernels::icp_reduce::{IcpParams, IcpReduceMode, IcpSums, SUMS_LANES, SUM_FLOATS};
-use crate::registration::voxel_hash::NO_NEIGHBOUR;
 
 /// Column offsets in the packed sums (shared/icp_sums_tree.wgsl).
 const SUM_JTR: usize = 21;

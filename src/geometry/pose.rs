@@ -3,6 +3,8 @@
 use glam::{DAffine3, DMat3, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
+use crate::{Error, Result};
+
 /// Rigid transform `a_from_b`: `point_in_a = rotation * point_in_b + translation`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
@@ -82,6 +84,41 @@ impl std::ops::Mul<DVec3> for Pose {
     fn mul(self, rhs: DVec3) -> DVec3 {
         self.transform_point(rhs)
     }
+}
+
+/// Parse a rigid 4x4 (or top 3x4) row-major matrix, whitespace or comma separated, as `a_from_b`.
+pub fn pose_from_matrix_text(text: &str) -> Result<Pose> {
+    let values: Vec<f64> = text
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<f64>().map_err(|e| Error::InvalidInput(format!("matrix entry {s:?}: {e}"))))
+        .collect::<Result<_>>()?;
+    if values.len() != 12 && values.len() != 16 {
+        return Err(Error::InvalidInput(format!("expected 12 or 16 matrix entries, got {}", values.len())));
+    }
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(Error::InvalidInput("matrix entries must be finite".into()));
+    }
+    let row = |r: usize| DVec3::new(values[4 * r], values[4 * r + 1], values[4 * r + 2]);
+    let rotation = DMat3::from_cols(row(0), row(1), row(2)).transpose();
+    let orthonormality_error = (rotation.transpose() * rotation - DMat3::IDENTITY).to_cols_array();
+    if orthonormality_error.iter().any(|e| e.abs() > 1e-3) || rotation.determinant() < 0.0 {
+        return Err(Error::InvalidInput("the 3x3 block is not a rotation (R^T R != I or det < 0)".into()));
+    }
+    Ok(Pose::from_mat3_translation(rotation, DVec3::new(values[3], values[7], values[11])))
+}
+
+/// The pose as a 4x4 row-major matrix text (one row a line).
+pub fn matrix_text(pose: &Pose) -> String {
+    let r = DMat3::from_quat(pose.rotation);
+    let t = pose.translation;
+    let mut out = String::new();
+    for i in 0..3 {
+        let row = r.row(i);
+        out += &format!("{:.9} {:.9} {:.9} {:.9}\n", row.x, row.y, row.z, t[i]);
+    }
+    out += "0 0 0 1\n";
+    out
 }
 
 #[cfg(test)]

@@ -5,7 +5,8 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DMat3, DQuat, DVec3};
 
 use super::icp_reduce_partials::IcpReducePartialsPipeline;
-use super::nn_voxel_hash::{NnParams, NnVoxelHashTarget};
+use super::nn_voxel_hash::NnVoxelHashTarget;
+use crate::geometry::voxel_hash_layout::NnParams;
 use crate::gpu::{
     read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel,
     GpuContext,

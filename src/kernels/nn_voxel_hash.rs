@@ -2,7 +2,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::cpu::nn_voxel_hash::NnVoxelHashTables;
+use crate::geometry::voxel_hash_layout::{NnParams, NnSlot, NnVoxelHashTables};
 use crate::gpu::{
     read_buffer, storage_buffer_from, storage_buffer_with_sentinel, uniform_buffer, ComputeKernel, GpuContext,
 };
@@ -14,48 +14,16 @@ pub const WGSL: &str = concat!(
     include_str!("../../shaders/nn_voxel_hash.wgsl")
 );
 
-/// Uniform parameters. Keep in sync with shaders/shared/voxel_hash_search.wgsl (NnParams).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct NnParams {
-    /// `1 / cell edge` (cell edge = search radius), per metre.
-    pub inv_cell_per_m: f32,
-    /// Squared search radius, square metres.
-    pub radius_sq_m2: f32,
-    /// Hash table capacity - 1 (capacity a power of two).
-    pub mask: u32,
-    /// Queries in this dispatch.
-    pub query_count: u32,
-}
-const _: () = assert!(std::mem::size_of::<NnParams>() == 16);
-
-/// One hash slot. Keep in sync with shaders/shared/voxel_hash_search.wgsl (NnSlot); `count == 0` = empty.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
-pub struct NnSlot {
-    pub kx: i32,
-    pub ky: i32,
-    pub kz: i32,
-    /// First sorted point of the cell.
-    pub start: u32,
-    /// Points in the cell.
-    pub count: u32,
-}
-const _: () = assert!(std::mem::size_of::<NnSlot>() == 20);
-
 /// One answer per query. Keep in sync with shaders/nn_voxel_hash.wgsl (NnHit).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct NnHit {
     /// Original target index; `u32::MAX` = no point within the radius.
     pub index: u32,
-    /// Squared distance (f32, local frame), square metres; [`NO_NEIGHBOUR_DISTANCE_SQ_M2`] when none.
+    /// Squared distance (f32, local frame), square metres; `NO_NEIGHBOUR_DISTANCE_SQ_M2` when none.
     pub distance_sq_m2: f32,
 }
 const _: () = assert!(std::mem::size_of::<NnHit>() == 8);
-
-/// The distance written with "no neighbour" (NO_NEIGHBOUR_DISTANCE_SQ_M2 in voxel_hash_search.wgsl).
-pub const NO_NEIGHBOUR_DISTANCE_SQ_M2: f32 = 3.4e38;
 
 const WORKGROUP_SIZE: u32 = 256;
 const QUERY_BYTES: u64 = 16;
@@ -113,7 +81,7 @@ impl NnVoxelHashPipeline {
         Ok(Self { kernel, max_queries_per_dispatch })
     }
 
-    /// One hit per query (local f32 with w = 1, see `cpu::nn_voxel_hash::local_query`), in order.
+    /// One hit per query (local f32 with w = 1, see `geometry::voxel_hash_layout::local_query`), in order.
     pub fn dispatch(
         &self,
         ctx: &GpuContext,

@@ -3,7 +3,7 @@
 use glam::DVec3;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 
-use crate::registration::voxel_hash::Neighbour;
+use crate::geometry::voxel_hash_layout::Neighbour;
 use crate::{Error, Result};
 
 /// Nearest point of `points_m` to `query_m` with squared distance `<= max_distance_m^2`, by scanning

@@ -11,7 +11,8 @@ use std::cell::RefCell;
 
 use glam::DVec3;
 
-use super::voxel_hash::{VoxelHashGrid, NO_NEIGHBOUR};
+use super::voxel_hash::VoxelHashGrid;
+use crate::geometry::voxel_hash_layout::NO_NEIGHBOUR;
 
 /// Relative margin on the certificate against the rounding of the three lengths it compares.
 const MARGIN: f64 = 1e-9;

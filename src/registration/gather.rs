@@ -5,11 +5,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::correspondence_cache::{CacheSlot, CorrespondenceCache};
-use super::icp::IcpTarget;
-use super::sums::Sums;
-use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
+use super::sums::{Accumulate, IterationSums, Sums};
+use super::target::IcpTarget;
 use crate::geometry::Pose;
-use crate::{Error, Result};
+use crate::Result;
 
 /// Source points per rayon task; partial sums are combined in chunk order (deterministic).
 const CHUNK_POINTS: usize = 512;
@@ -20,17 +19,6 @@ fn huber_weight(residual_m: f64, delta_m: Option<f64>) -> f64 {
         Some(d) if residual_m.abs() > d => d / residual_m.abs(),
         _ => 1.0,
     }
-}
-
-/// What [`gather`] accumulates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Accumulate {
-    /// Point-to-plane normal equations.
-    Plane,
-    /// Horn's sums only (a point-to-point iteration).
-    Horn,
-    /// Horn's sums and the point-to-point `J^T J` (the final degeneracy check).
-    HornAndJtj,
 }
 
 /// Add one correspondence `p_t -> index` to `s`.
@@ -76,20 +64,20 @@ fn accumulate(
     }
 }
 
-/// Correspondences and sums at `pose`, linearised about `anchor_m` (with `cache`, CPU-grid answers
-/// certified unchanged since the last iteration are not searched again; the answers are the same).
-#[expect(clippy::too_many_arguments, reason = "one gather pass of ICP; every input is distinct")]
+/// Correspondences and sums at `pose`, linearised about `anchor_m`: transform, query the target's
+/// grid and accumulate in one pass per chunk. Answers the cache certifies unchanged since the last
+/// iteration are not searched again (they equal a fresh search's).
 fn gather(
     source_m: &[DVec3],
     target: &IcpTarget,
-    nn: &dyn NearestNeighbours,
-    cache: Option<&CorrespondenceCache>,
+    cache: &CorrespondenceCache,
     pose: &Pose,
     anchor_m: DVec3,
     mode: Accumulate,
     huber: Option<f64>,
-) -> Result<Sums> {
-    let fused = |chunk: &[DVec3], slots: Option<&mut [CacheSlot]>, grid: &VoxelHashGrid| {
+) -> Sums {
+    let grid = target.grid();
+    let fused = |chunk: &[DVec3], slots: Option<&mut [CacheSlot]>| {
         let mut s = Sums::default();
         let mut add = |p_t: DVec3, hit: Option<u32>| {
             if let Some(index) = hit {
@@ -112,80 +100,38 @@ fn gather(
         }
         s
     };
-    let partials: Vec<Sums> = match nn.as_voxel_hash() {
-        // CPU grid: transform, query and accumulate in one pass per chunk (no per-iteration buffers).
-        Some(grid) => {
-            let cached = cache.and_then(|c| {
-                c.with_slots(source_m.len(), |slots| {
-                    source_m
-                        .par_chunks(CHUNK_POINTS)
-                        .zip(slots.par_chunks_mut(CHUNK_POINTS))
-                        .map(|(chunk, slots)| fused(chunk, Some(slots), grid))
-                        .collect()
-                })
-            });
-            match cached {
-                Some(partials) => partials,
-                None => source_m.par_chunks(CHUNK_POINTS).map(|chunk| fused(chunk, None, grid)).collect(),
-            }
-        }
-        None => {
-            let moved_m: Vec<DVec3> = source_m.par_iter().map(|&p| pose.transform_point(p)).collect();
-            let hits = nn.nearest_indices(&moved_m)?;
-            if hits.len() != moved_m.len() {
-                return Err(Error::Gpu(format!("{} neighbour answers for {} queries", hits.len(), moved_m.len())));
-            }
-            moved_m
+    let partials: Vec<Sums> = cache
+        .with_slots(source_m.len(), |slots| {
+            source_m
                 .par_chunks(CHUNK_POINTS)
-                .zip(hits.par_chunks(CHUNK_POINTS))
-                .map(|(chunk, chunk_hits)| {
-                    let mut s = Sums::default();
-                    for (&p_t, &hit) in chunk.iter().zip(chunk_hits) {
-                        if let Some(index) = hit {
-                            accumulate(&mut s, target, p_t, index, anchor_m, mode, huber);
-                        }
-                    }
-                    s
-                })
+                .zip(slots.par_chunks_mut(CHUNK_POINTS))
+                .map(|(chunk, slots)| fused(chunk, Some(slots)))
                 .collect()
-        }
-    };
+        })
+        .unwrap_or_else(|| source_m.par_chunks(CHUNK_POINTS).map(|chunk| fused(chunk, None)).collect());
     // Chunk order, whatever the thread count.
     let mut total = Sums::default();
     for p in &partials {
         total.add(p);
     }
-    Ok(total)
+    total
 }
 
-/// Where an iteration's correspondences and sums come from: [`CpuSums`] or the GPU-resident
-/// `icp_reduce` (`registration::gpu_icp`). `anchor_m` is always `pose * centroid(source)`.
-pub(crate) trait IterationSums {
-    fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums>;
-
-    /// The smallest step `(metres, radians)` the sums resolve; convergence thresholds below it are
-    /// raised to it (0 for f64 sums).
-    fn resolution(&self) -> (f64, f64) {
-        (0.0, 0.0)
-    }
-}
-
-/// [`gather`] on the CPU with any nearest-neighbour backend, caching the grid's answers.
+/// [`gather`] on the CPU (f64, the target's voxel hash), caching the grid's answers.
 pub(crate) struct CpuSums<'a> {
     source_m: &'a [DVec3],
     target: &'a IcpTarget,
-    nn: &'a dyn NearestNeighbours,
     cache: CorrespondenceCache,
 }
 
 impl<'a> CpuSums<'a> {
-    pub fn new(source_m: &'a [DVec3], target: &'a IcpTarget, nn: &'a dyn NearestNeighbours) -> Self {
-        Self { source_m, target, nn, cache: CorrespondenceCache::new(source_m.len()) }
+    pub fn new(source_m: &'a [DVec3], target: &'a IcpTarget) -> Self {
+        Self { source_m, target, cache: CorrespondenceCache::new(source_m.len()) }
     }
 }
 
 impl IterationSums for CpuSums<'_> {
     fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums> {
-        gather(self.source_m, self.target, self.nn, Some(&self.cache), pose, anchor_m, mode, huber_delta_m)
+        Ok(gather(self.source_m, self.target, &self.cache, pose, anchor_m, mode, huber_delta_m))
     }
 }

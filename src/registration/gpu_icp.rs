@@ -4,14 +4,13 @@
 
 use glam::DVec3;
 
-use super::icp::{centroid, descend, summarise, Accumulate, IcpConfig, IcpTarget, IterationSums};
-use super::sums::Sums;
-use super::RegistrationResult;
-use crate::cpu::nn_voxel_hash::{build_tables, local_query};
+use super::sums::{centroid, Accumulate, IterationSums, Sums};
+use super::target::IcpTarget;
+use crate::geometry::voxel_hash_layout::{local_query, NnParams, NnVoxelHashTables};
 use crate::geometry::Pose;
 use crate::gpu::GpuContext;
 use crate::kernels::icp_reduce::{IcpParams, IcpReduceMode, IcpReducePipeline, IcpReduceResident, IcpSums};
-use crate::kernels::nn_voxel_hash::{NnParams, NnVoxelHashTarget};
+use crate::kernels::nn_voxel_hash::NnVoxelHashTarget;
 use crate::{Error, Result};
 
 /// One scale's source and target on the device, ready for any number of iterations.
@@ -42,10 +41,10 @@ impl<'a> GpuIcpStage<'a> {
         if let Some(i) = source_m.iter().position(|p| !p.is_finite()) {
             return Err(Error::InvalidInput(format!("source point {i} is not finite: {:?}", source_m[i])));
         }
-        // icp::descend anchors every iteration at pose * centroid(source): the same centroid here.
+        // The descent anchors every iteration at pose * centroid(source): the same centroid here.
         let source_centroid_m = centroid(source_m);
         let target_origin_m = centroid(target.points_m());
-        let tables = build_tables(target.points_m(), target_origin_m, target.max_correspondence_m())?;
+        let tables = NnVoxelHashTables::build(target.points_m(), target_origin_m, target.max_correspondence_m())?;
         let normals_sorted = tables.normals_sorted(target.normals());
         let source_local: Vec<[f32; 4]> = source_m.iter().map(|&p| local_query(p, source_centroid_m)).collect();
         let nn_target = NnVoxelHashTarget::upload(ctx, &tables)?;
@@ -59,11 +58,6 @@ impl<'a> GpuIcpStage<'a> {
             tables.points_local.iter().map(|p| p[..3].iter().map(|&c| f64::from(c).powi(2)).sum::<f64>()).sum();
         let target_rms_m = (sum_sq / tables.points_local.len() as f64).sqrt();
         Ok(Self { ctx, pipeline, resident, grid: tables.params, source_centroid_m, target_origin_m, target_rms_m })
-    }
-
-    /// Bytes uploaded once for this stage, and bytes moved per iteration.
-    pub fn bytes(&self) -> (u64, u64) {
-        (self.resident.uploaded_bytes, self.resident.bytes_per_iteration)
     }
 }
 
@@ -128,19 +122,4 @@ impl IterationSums for GpuIcpStage<'_> {
         let eps = f64::from(f32::EPSILON);
         (2.0 * eps * self.target_rms_m, 2.0 * eps)
     }
-}
-
-/// [`super::icp`] with every iteration on `ctx`: the source and target uploaded once, 364 bytes moved
-/// per iteration.
-pub fn icp_gpu(
-    ctx: &GpuContext,
-    source_m: &[DVec3],
-    target: &IcpTarget,
-    target_from_source_init: Pose,
-    config: &IcpConfig,
-) -> Result<RegistrationResult> {
-    let pipeline = IcpReducePipeline::new(ctx)?;
-    let stage = GpuIcpStage::new(ctx, &pipeline, source_m, target)?;
-    let descent = descend(source_m, target, &stage, target_from_source_init, config)?;
-    summarise(source_m, &stage, &descent, config)
 }

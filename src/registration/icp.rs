@@ -4,12 +4,15 @@
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-pub(crate) use super::gather::{Accumulate, CpuSums, IterationSums};
-use super::sums::Sums;
-use super::voxel_hash::{NearestNeighbours, VoxelHashGrid};
+use super::gather::CpuSums;
+use super::gpu_icp::GpuIcpStage;
+use super::sums::{centroid, Accumulate, IterationSums, Sums};
+use super::target::IcpTarget;
 use super::RegistrationResult;
 use crate::geometry::linalg::{horn_rotation, rotation_from_rotvec, solve_psd, symmetric_eigen};
 use crate::geometry::Pose;
+use crate::gpu::ResolvedBackend;
+use crate::kernels::icp_reduce::IcpReducePipeline;
 use crate::{Error, Result};
 
 /// The error metric of ICP.
@@ -59,54 +62,6 @@ impl Default for IcpConfig {
     }
 }
 
-/// A target cloud ready for ICP: points, optional normals and the resident voxel hash.
-#[derive(Debug, Clone)]
-pub struct IcpTarget {
-    points_m: Vec<DVec3>,
-    normals: Vec<Option<DVec3>>,
-    grid: VoxelHashGrid,
-}
-
-impl IcpTarget {
-    /// Index `points_m` for correspondences within `max_correspondence_m`; `normals` may be empty.
-    pub fn new(points_m: Vec<DVec3>, normals: Vec<Option<DVec3>>, max_correspondence_m: f64) -> Result<Self> {
-        if points_m.is_empty() {
-            return Err(Error::InvalidInput("the target cloud is empty".into()));
-        }
-        if !normals.is_empty() && normals.len() != points_m.len() {
-            return Err(Error::InvalidInput(format!("{} normals for {} points", normals.len(), points_m.len())));
-        }
-        let normals = if normals.is_empty() { vec![None; points_m.len()] } else { normals };
-        let grid = VoxelHashGrid::new(&points_m, max_correspondence_m)?;
-        Ok(Self { points_m, normals, grid })
-    }
-
-    /// The target points, metres.
-    pub fn points_m(&self) -> &[DVec3] {
-        &self.points_m
-    }
-
-    /// The max correspondence distance (the grid's radius), metres.
-    pub fn max_correspondence_m(&self) -> f64 {
-        self.grid.radius_m()
-    }
-
-    /// The CPU voxel hash over the points.
-    pub fn grid(&self) -> &VoxelHashGrid {
-        &self.grid
-    }
-
-    /// The normals by point index (None = not usable).
-    pub(crate) fn normals(&self) -> &[Option<DVec3>] {
-        &self.normals
-    }
-
-    /// Fraction of points with a valid normal.
-    pub fn valid_normal_fraction(&self) -> f64 {
-        self.normals.iter().filter(|n| n.is_some()).count() as f64 / self.points_m.len() as f64
-    }
-}
-
 /// The step `delta` (applied as `delta * pose`) from the sums, both metrics.
 fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
     let (rotation, translation_about_anchor) = if plane {
@@ -130,28 +85,27 @@ fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
     Pose::new(rotation, anchor_m - rotation * anchor_m + translation_about_anchor)
 }
 
-/// Register `source_m` onto `target` starting from `target_from_source_init` (CPU voxel hash).
+/// Single-scale ICP of `source_m` onto `target` from `target_from_source_init`: on the CPU (f64
+/// gather over the target's voxel hash) or, when `backend` computes on the GPU, with every iteration
+/// resident on the device (`gpu_icp`).
 pub fn icp(
     source_m: &[DVec3],
     target: &IcpTarget,
     target_from_source_init: Pose,
     config: &IcpConfig,
+    backend: ResolvedBackend,
 ) -> Result<RegistrationResult> {
-    icp_with(source_m, target, &target.grid, target_from_source_init, config)
-}
-
-/// [`icp`] with another nearest-neighbour backend over the same target points and radius
-/// (e.g. the GPU voxel hash, `registration::gpu_nn`).
-pub fn icp_with(
-    source_m: &[DVec3],
-    target: &IcpTarget,
-    nn: &dyn NearestNeighbours,
-    target_from_source_init: Pose,
-    config: &IcpConfig,
-) -> Result<RegistrationResult> {
-    let backend = CpuSums::new(source_m, target, nn);
-    let descent = descend(source_m, target, &backend, target_from_source_init, config)?;
-    summarise(source_m, &backend, &descent, config)
+    let run = |sums: &dyn IterationSums| -> Result<RegistrationResult> {
+        let descent = descend(source_m, target, sums, target_from_source_init, config)?;
+        summarise(source_m, sums, &descent, config)
+    };
+    match backend.kernel_device() {
+        Some(ctx) => {
+            let pipeline = IcpReducePipeline::new(ctx)?;
+            run(&GpuIcpStage::new(ctx, &pipeline, source_m, target)?)
+        }
+        None => run(&CpuSums::new(source_m, target)),
+    }
 }
 
 /// The iterations of one ICP run, before the final fitness / degeneracy pass.
@@ -205,7 +159,7 @@ pub(crate) fn descend(
             return Err(Error::Degenerate(format!(
                 "{} correspondences within {} m (need {}) at iteration {iterations}",
                 sums.count,
-                target.grid.radius_m(),
+                target.max_correspondence_m(),
                 config.min_correspondences
             )));
         }
@@ -231,10 +185,6 @@ pub(crate) fn descend(
         }
     }
     Ok(Descent { target_from_source: pose, iterations, converged, method, last_sums })
-}
-
-pub(crate) fn centroid(points_m: &[DVec3]) -> DVec3 {
-    points_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / points_m.len() as f64
 }
 
 /// Fitness, RMSE and degeneracy of the result of `descent`.

@@ -5,14 +5,17 @@ use std::time::Instant;
 use glam::DVec3;
 use serde::Serialize;
 
+use super::gather::CpuSums;
 use super::gpu_icp::GpuIcpStage;
-use super::icp::{descend, summarise, CpuSums, IcpConfig, IcpTarget, IterationSums};
+use super::icp::{descend, summarise, IcpConfig};
 use super::normals::{estimate_normals, NormalConfig};
 use super::outliers::{remove_outliers_with_normals, statistical_inliers, OutlierConfig};
+use super::sums::IterationSums;
+use super::target::IcpTarget;
 use super::voxel::{voxel_downsample_weighted, voxel_downsample_with_normals};
 use super::{IcpMethod, RegistrationResult};
 use crate::geometry::Pose;
-use crate::gpu::GpuContext;
+use crate::gpu::ResolvedBackend;
 use crate::kernels::icp_reduce::IcpReducePipeline;
 use crate::{Error, Result};
 
@@ -92,34 +95,11 @@ pub struct RegistrationTimings {
 
 /// A registration with its timings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TimedRegistration {
+pub struct Registration {
     /// The outcome.
     pub result: RegistrationResult,
     /// Where the time went.
     pub timings: RegistrationTimings,
-}
-
-/// Register `source_m` onto `target_m` (raw clouds, each in its own frame) from an initial guess,
-/// nearest neighbours on the CPU.
-pub fn register(
-    source_m: &[DVec3],
-    target_m: &[DVec3],
-    target_from_source_init: Pose,
-    config: &MultiScaleConfig,
-) -> Result<RegistrationResult> {
-    register_on(source_m, target_m, target_from_source_init, config, None)
-}
-
-/// [`register`] with the ICP iterations on `gpu` when given (both clouds resident per stage, the
-/// normal-equation sums reduced on the device).
-pub fn register_on(
-    source_m: &[DVec3],
-    target_m: &[DVec3],
-    target_from_source_init: Pose,
-    config: &MultiScaleConfig,
-    gpu: Option<&GpuContext>,
-) -> Result<RegistrationResult> {
-    Ok(register_timed(source_m, target_m, target_from_source_init, config, gpu)?.result)
 }
 
 fn seconds_since(start: &mut Instant) -> f64 {
@@ -201,14 +181,17 @@ fn finest_clouds(
     Ok((source?, target?))
 }
 
-/// [`register_on`], also reporting where the time went.
-pub fn register_timed(
+/// Register `source_m` onto `target_m` (raw clouds, each in its own frame) from an initial guess,
+/// coarse to fine; with a GPU `backend` each stage's clouds are resident on the device and the
+/// normal-equation sums are reduced there. Also reports where the time went.
+pub fn register(
     source_m: &[DVec3],
     target_m: &[DVec3],
     target_from_source_init: Pose,
     config: &MultiScaleConfig,
-    gpu: Option<&GpuContext>,
-) -> Result<TimedRegistration> {
+    backend: ResolvedBackend,
+) -> Result<Registration> {
+    let gpu = backend.kernel_device();
     if source_m.is_empty() || target_m.is_empty() {
         return Err(Error::InvalidInput(format!(
             "registration needs two non-empty clouds ({} source, {} target points)",
@@ -279,7 +262,7 @@ pub fn register_timed(
     let last_stage = stages.len() - 1;
     let mut result = None;
     for (k, stage) in stages.iter().enumerate() {
-        let cpu = CpuSums::new(&stage.source_m, &stage.target, stage.target.grid());
+        let cpu = CpuSums::new(&stage.source_m, &stage.target);
         let backend: &dyn IterationSums = match &stage.gpu_icp {
             Some(g) => g,
             None => &cpu,
@@ -309,5 +292,5 @@ pub fn register_timed(
     result.iterations = total_iterations;
     let timings = RegistrationTimings { preprocess_s, icp_s, finest_s, stages: stage_timings };
     tracing::debug!(?timings, "registration timings");
-    Ok(TimedRegistration { result, timings })
+    Ok(Registration { result, timings })
 }

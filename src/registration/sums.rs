@@ -1,6 +1,38 @@
-//! Per-chunk normal-equation sums of ICP, combined in chunk order so results are thread-count independent.
+//! Per-chunk normal-equation sums of ICP, combined in chunk order so results are thread-count
+//! independent, and the interface of whatever computes them (CPU gather or GPU-resident reduce).
 
 use glam::DVec3;
+
+use crate::geometry::Pose;
+use crate::Result;
+
+/// What one pass accumulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Accumulate {
+    /// Point-to-plane normal equations.
+    Plane,
+    /// Horn's sums only (a point-to-point iteration).
+    Horn,
+    /// Horn's sums and the point-to-point `J^T J` (the final degeneracy check).
+    HornAndJtj,
+}
+
+/// The centroid of a non-empty cloud (the anchor of every linearisation).
+pub(crate) fn centroid(points_m: &[DVec3]) -> DVec3 {
+    points_m.iter().fold(DVec3::ZERO, |a, &p| a + p) / points_m.len() as f64
+}
+
+/// Where an iteration's correspondences and sums come from: the CPU gather (`gather::CpuSums`) or
+/// the GPU-resident `icp_reduce` (`gpu_icp`). `anchor_m` is always `pose * centroid(source)`.
+pub(crate) trait IterationSums {
+    fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums>;
+
+    /// The smallest step `(metres, radians)` the sums resolve; convergence thresholds below it are
+    /// raised to it (0 for f64 sums).
+    fn resolution(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}
 
 /// Partial sums of one chunk, all relative to the anchor `a` (the transformed source centroid).
 #[derive(Debug, Clone, Copy, Default)]

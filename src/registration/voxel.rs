@@ -5,15 +5,8 @@ use glam::DVec3;
 use hashbrown::HashMap;
 use rayon::prelude::*;
 
+use crate::geometry::voxel_hash_layout::floor_i64;
 use crate::{Error, Result};
-
-/// `floor(x)` as an integer for `|x| < 2^62`: a truncating cast and one correction (the baseline
-/// x86-64 target has no rounding instruction, so `f64::floor` is a libm call).
-#[inline]
-pub fn floor_i64(x: f64) -> i64 {
-    let t = x as i64;
-    t - i64::from((t as f64) > x)
-}
 
 /// Integer voxel coordinates of a point: `floor(p / voxel_m)` per axis.
 #[inline]

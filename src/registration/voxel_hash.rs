@@ -7,41 +7,8 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::voxel::floor_i64;
+use crate::geometry::voxel_hash_layout::{cell_runs, floor_i64, free_slot, table_capacity, Neighbour, NO_NEIGHBOUR};
 use crate::{Error, Result};
-
-/// Sentinel of an empty hash slot's `count` (0) and of "no neighbour" (`u32::MAX`).
-pub const NO_NEIGHBOUR: u32 = u32::MAX;
-
-/// The nearest target point to a query, when one lies within the grid's radius.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Neighbour {
-    /// Index into the target cloud as given to the builder.
-    pub index: u32,
-    /// Squared distance from the query, square metres.
-    pub distance_sq_m2: f64,
-}
-
-/// A nearest-neighbour backend for ICP: per query, the nearest target index within the radius.
-pub trait NearestNeighbours: Sync {
-    /// One answer per query, in query order.
-    fn nearest_indices(&self, queries_m: &[DVec3]) -> Result<Vec<Option<u32>>>;
-
-    /// The CPU grid itself, when this backend is one (ICP then queries it point by point, fused).
-    fn as_voxel_hash(&self) -> Option<&VoxelHashGrid> {
-        None
-    }
-}
-
-impl NearestNeighbours for VoxelHashGrid {
-    fn nearest_indices(&self, queries_m: &[DVec3]) -> Result<Vec<Option<u32>>> {
-        Ok(queries_m.par_iter().map(|&q| self.nearest(q).map(|n| n.index)).collect())
-    }
-
-    fn as_voxel_hash(&self) -> Option<&VoxelHashGrid> {
-        Some(self)
-    }
-}
 
 /// `1 - 1e-9`: squared gaps are shrunk by it so rounding never prunes a cell that holds the answer.
 const SHRINK: f64 = 1.0 - 1e-9;
@@ -65,26 +32,6 @@ struct Slot {
     start: u32,
     /// Points in the cell; 0 marks an empty slot.
     count: u32,
-}
-
-/// Spatial hash of a cell key (Teschner et al. 2003, "Optimized Spatial Hashing", eq. 1).
-pub fn cell_hash(key: [i32; 3]) -> u32 {
-    (key[0] as u32).wrapping_mul(73_856_093)
-        ^ (key[1] as u32).wrapping_mul(19_349_663)
-        ^ (key[2] as u32).wrapping_mul(83_492_791)
-}
-
-/// Runs of equal cell keys in `(key, index)` pairs sorted by key: `(key, first position, count)`.
-/// Shared by this grid and the GPU kernel's table builder, so both lay cells out identically.
-pub fn cell_runs(keyed: &[([i32; 3], u32)]) -> Vec<([i32; 3], u32, u32)> {
-    let mut cells: Vec<([i32; 3], u32, u32)> = Vec::new();
-    for (pos, &(key, _)) in keyed.iter().enumerate() {
-        match cells.last_mut() {
-            Some(last) if last.0 == key => last.2 += 1,
-            _ => cells.push((key, pos as u32, 1)),
-        }
-    }
-    cells
 }
 
 /// The cell of a point (callers keep `|point / radius_m|` under `i32::MAX / 2`).
@@ -116,17 +63,13 @@ impl VoxelHashGrid {
         keyed.par_sort_unstable();
         let sorted = keyed.iter().map(|&(_, i)| (target_m[i as usize], i)).collect();
         let cells = cell_runs(&keyed);
-        let capacity = (2 * cells.len()).max(16).next_power_of_two();
-        let mask = (capacity - 1) as u32;
-        let mut grid = Self { radius_m, mask, slots: vec![Slot::default(); capacity], sorted };
+        let mask = (table_capacity(cells.len()) - 1) as u32;
+        let mut slots = vec![Slot::default(); mask as usize + 1];
         for (key, start, count) in cells {
-            let mut slot = cell_hash(key) & mask;
-            while grid.slots[slot as usize].count != 0 {
-                slot = (slot + 1) & mask;
-            }
-            grid.slots[slot as usize] = Slot { key, start, count };
+            let slot = free_slot(key, mask, |s| slots[s as usize].count != 0);
+            slots[slot as usize] = Slot { key, start, count };
         }
-        Ok(grid)
+        Ok(Self { radius_m, mask, slots, sorted })
     }
 
     /// The search radius (= cell edge), metres.
@@ -146,7 +89,7 @@ impl VoxelHashGrid {
 
     /// `(start, count)` of a cell's run in the sorted arrays, when the cell is occupied.
     fn find_cell(&self, key: [i32; 3]) -> Option<(usize, usize)> {
-        let mut slot = cell_hash(key) & self.mask;
+        let mut slot = crate::geometry::voxel_hash_layout::cell_hash(key) & self.mask;
         // Linear probing ends at an empty slot; the table is at most half full, so this terminates.
         loop {
             let entry = self.slots[slot as usize];

@@ -5,7 +5,7 @@
 use crate::common::Rng;
 use georay::cpu::icp_reduce::{icp_reduce, point_about_anchor};
 use georay::cpu::icp_reduce_partials::icp_reduce_partials;
-use georay::cpu::nn_voxel_hash::{build_tables, local_query, NnVoxelHashTables};
+use georay::geometry::voxel_hash_layout::{local_query, NnVoxelHashTables};
 use georay::geometry::Pose;
 use georay::gpu::GpuContext;
 use georay::kernels::icp_reduce::{IcpParams, IcpReduceMode, IcpReducePipeline, IcpReduceResident, IcpSums};
@@ -54,7 +54,7 @@ fn fixture() -> Fixture {
     target_m.extend_from_within(..30);
     normals.extend_from_within(..30);
     let origin_m = target_m.iter().sum::<DVec3>() / target_m.len() as f64;
-    let tables = build_tables(&target_m, origin_m, RADIUS_M).expect("tables");
+    let tables = NnVoxelHashTables::build(&target_m, origin_m, RADIUS_M).expect("tables");
     let normals_sorted = tables.normals_sorted(&normals);
     let truth = Pose::new(DQuat::from_euler(EulerRot::ZYX, 0.04, -0.02, 0.01), utm + DVec3::new(0.3, -0.2, 0.1));
     let source_from_target = truth.inverse();

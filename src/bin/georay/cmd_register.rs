@@ -3,11 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use georay::geometry::Pose;
-use georay::registration::{
-    matrix_text, pose_from_matrix_text, register_timed, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig,
-    TimedRegistration,
-};
+use georay::geometry::{matrix_text, pose_from_matrix_text, Pose};
+use georay::gpu::ResolvedBackend;
+use georay::registration::{register, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig, Registration};
 
 /// The ICP error metric on the command line.
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -92,8 +90,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
     let start = std::time::Instant::now();
-    let TimedRegistration { result, timings } =
-        register_timed(source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
+    let backend = gpu.as_ref().map_or_else(ResolvedBackend::cpu, ResolvedBackend::gpu);
+    let Registration { result, timings } =
+        register(source, &target, init, &config, backend).context("registration failed")?;
     let elapsed_s = start.elapsed().as_secs_f64();
     let source_points = source.len();
     if let Some(out) = &args.aligned_out {

@@ -9,10 +9,11 @@ use georay::fusion::projection::project_world_points;
 use georay::fusion::qc::{sim_calibration_qc, QcOptions};
 use georay::fusion::sensors::{camera_from_spec, image_camera_from_world, project_trajectory};
 use georay::gpu::GpuContext;
+use georay::gpu::ResolvedBackend;
 use georay::io::{open_point_cloud, read_kitti_bin, write_atomically};
 use georay::kernels::project_points::ProjectPointsPipeline;
 use georay::project::Project;
-use georay::registration::{register_on, MultiScaleConfig};
+use georay::registration::{register, MultiScaleConfig};
 use serde::Serialize;
 
 /// Seconds of LiDAR data either side of the image time drawn in the overlay (the whole drive
@@ -87,13 +88,15 @@ pub fn icp(dataset: &Path, gpu: Option<&GpuContext>) -> anyhow::Result<IcpStep> 
     let (target, _) = read_kitti_bin(&scan(t))?;
     let (source, _) = read_kitti_bin(&scan(s))?;
     let t0 = Instant::now();
-    let result = register_on(
+    let backend = gpu.map_or_else(ResolvedBackend::cpu, ResolvedBackend::gpu);
+    let result = register(
         &source.positions_m,
         &target.positions_m,
         georay::geometry::Pose::IDENTITY,
         &MultiScaleConfig::default(),
-        gpu,
-    )?;
+        backend,
+    )?
+    .result;
     let registration_s = t0.elapsed().as_secs_f64();
     let truth = poses.poses()[t].inverse() * poses.poses()[s];
     let delta = truth.inverse() * result.target_from_source;

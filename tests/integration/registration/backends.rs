@@ -15,7 +15,8 @@ const F32_VS_F64_DISTANCE_TOL_M2: f64 = 1e-4;
 
 #[test]
 fn nn_voxel_hash_gpu_matches_cpu_twin_and_f64_grid_at_utm_coordinates() {
-    use georay::cpu::nn_voxel_hash::{build_tables, local_query, nn_voxel_hash};
+    use georay::cpu::nn_voxel_hash::nn_voxel_hash;
+    use georay::geometry::voxel_hash_layout::{local_query, NnVoxelHashTables};
     use georay::kernels::nn_voxel_hash::{NnVoxelHashPipeline, NnVoxelHashTarget};
     let utm = DVec3::new(512_345.678, 4_649_876.543, 102.25);
     let (far, target, _) = synthetic_pair();
@@ -29,7 +30,7 @@ fn nn_voxel_hash_gpu_matches_cpu_twin_and_f64_grid_at_utm_coordinates() {
     source.push(DVec3::new(f64::NAN, 0.0, 0.0));
     source.push(utm + DVec3::new(900.0, 0.0, 0.0));
     let radius_m = 0.5;
-    let tables = build_tables(&target, target[0], radius_m).expect("tables");
+    let tables = NnVoxelHashTables::build(&target, target[0], radius_m).expect("tables");
     let grid = VoxelHashGrid::new(&target, radius_m).expect("grid");
     let ctx = georay::gpu::GpuContext::new().expect("a GPU adapter (lavapipe in CI)");
     let pipeline = NnVoxelHashPipeline::new(&ctx).expect("pipeline");
@@ -97,7 +98,8 @@ const GPU_VS_CPU_ROTATION_TOL_DEG: f64 = 1e-3;
 
 #[test]
 fn register_gpu_neighbours_agree_with_cpu() {
-    use georay::registration::register_on;
+    use georay::gpu::ResolvedBackend;
+    use georay::registration::register;
     let ctx = georay::gpu::GpuContext::new().expect("a GPU adapter (lavapipe in CI)");
     let (source, target, _) = synthetic_pair();
     let mut pairs =
@@ -107,8 +109,8 @@ fn register_gpu_neighbours_agree_with_cpu() {
         pairs.push(("koide", read("source.ply"), read("target.ply"), MultiScaleConfig::default()));
     }
     for (name, source, target, config) in pairs {
-        let cpu = register_on(&source, &target, Pose::IDENTITY, &config, None).expect("cpu");
-        let gpu = register_on(&source, &target, Pose::IDENTITY, &config, Some(&ctx)).expect("gpu");
+        let cpu = register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::cpu()).expect("cpu").result;
+        let gpu = register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::gpu(&ctx)).expect("gpu").result;
         let (t_m, r_deg) = pose_error(&gpu.target_from_source, &cpu.target_from_source);
         eprintln!(
             "{name}: GPU vs CPU neighbours {t_m:e} m {r_deg:e} deg; {} vs {} correspondences",

@@ -1,6 +1,6 @@
 //! `georay register`: JSON and text output, and clean failures on bad input.
 
-use georay::registration::pose_from_matrix_text;
+use georay::geometry::pose_from_matrix_text;
 use glam::DVec3;
 
 use super::{pose_error, synthetic_pair};

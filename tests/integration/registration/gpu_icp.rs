@@ -1,11 +1,10 @@
 //! GPU-resident ICP (`registration::gpu_icp`, sums reduced on the device): recovers known transforms,
 //! and registers the real koide pair to the CPU path's pose.
 
-use georay::geometry::Pose;
-use georay::registration::gpu_icp::icp_gpu;
+use georay::geometry::{pose_from_matrix_text, Pose};
+use georay::gpu::ResolvedBackend;
 use georay::registration::{
-    estimate_normals, icp, pose_from_matrix_text, register_on, IcpConfig, IcpMethod, IcpTarget, MultiScaleConfig,
-    NormalConfig,
+    estimate_normals, icp, register, IcpConfig, IcpMethod, IcpTarget, MultiScaleConfig, NormalConfig,
 };
 
 use super::{check_recovered, pose_error, synthetic_pair, KOIDE_ROTATION_TOL_DEG, KOIDE_TRANSLATION_TOL_M};
@@ -37,8 +36,8 @@ fn gpu_icp_recovers_known_transform_point_to_plane_huber_and_point_to_point_fall
         ("point-to-point fallback", &without_normals, IcpConfig { max_iterations: 200, ..IcpConfig::default() }),
     ];
     for (what, indexed, config) in cases {
-        let gpu = icp_gpu(&ctx, &source, indexed, Pose::IDENTITY, &config).expect("gpu icp");
-        let cpu = icp(&source, indexed, Pose::IDENTITY, &config).expect("cpu icp");
+        let gpu = icp(&source, indexed, Pose::IDENTITY, &config, ResolvedBackend::gpu(&ctx)).expect("gpu icp");
+        let cpu = icp(&source, indexed, Pose::IDENTITY, &config, ResolvedBackend::cpu()).expect("cpu icp");
         let (t_m, r_deg) = pose_error(&gpu.target_from_source, &cpu.target_from_source);
         let (truth_t_m, truth_r_deg) = pose_error(&gpu.target_from_source, &truth);
         eprintln!(
@@ -54,7 +53,9 @@ fn gpu_icp_recovers_known_transform_point_to_plane_huber_and_point_to_point_fall
         assert!(r_deg < SYNTHETIC_GPU_VS_CPU_ROTATION_TOL_DEG, "{what}: GPU vs CPU {r_deg} deg");
     }
     assert_eq!(
-        icp_gpu(&ctx, &source, &without_normals, Pose::IDENTITY, &IcpConfig::default()).unwrap().method_used,
+        icp(&source, &without_normals, Pose::IDENTITY, &IcpConfig::default(), ResolvedBackend::gpu(&ctx))
+            .unwrap()
+            .method_used,
         IcpMethod::PointToPoint
     );
 }
@@ -70,8 +71,8 @@ fn gpu_icp_registers_koide_pair_to_the_cpu_pose() {
     for method in [IcpMethod::PointToPlane, IcpMethod::PointToPoint] {
         let config =
             MultiScaleConfig { icp: IcpConfig { method, ..IcpConfig::default() }, ..MultiScaleConfig::default() };
-        let cpu = register_on(&source, &target, Pose::IDENTITY, &config, None).expect("cpu");
-        let gpu = register_on(&source, &target, Pose::IDENTITY, &config, Some(&ctx)).expect("gpu");
+        let cpu = register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::cpu()).expect("cpu").result;
+        let gpu = register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::gpu(&ctx)).expect("gpu").result;
         let (t_m, r_deg) = pose_error(&gpu.target_from_source, &cpu.target_from_source);
         let (ref_t_m, ref_r_deg) = pose_error(&gpu.target_from_source, &reference);
         eprintln!(

@@ -1,11 +1,13 @@
 //! Registration: voxel-hash nearest neighbours vs brute force and kiddo, ICP on synthetic clouds with
 //! known transforms, the point-to-point fallback, bad input, determinism and the real koide pair.
 
+use georay::geometry::pose_from_matrix_text;
 use georay::geometry::Pose;
+use georay::gpu::ResolvedBackend;
 use georay::reference::nearest::{brute_force_nearest, KdTreeReference};
 use georay::registration::{
-    estimate_normals, icp, pose_from_matrix_text, register, IcpConfig, IcpMethod, IcpTarget, MultiScaleConfig,
-    NormalConfig, VoxelHashGrid,
+    estimate_normals, icp, IcpConfig, IcpMethod, IcpTarget, MultiScaleConfig, NormalConfig, RegistrationResult,
+    VoxelHashGrid,
 };
 use georay::Error;
 use glam::{DQuat, DVec3, EulerRot};
@@ -15,6 +17,16 @@ use crate::common::shared_data;
 mod backends;
 mod cli;
 mod gpu_icp;
+
+/// Multi-scale registration on the CPU, its result only.
+fn register(
+    source_m: &[DVec3],
+    target_m: &[DVec3],
+    init: Pose,
+    config: &MultiScaleConfig,
+) -> georay::Result<RegistrationResult> {
+    georay::registration::register(source_m, target_m, init, config, ResolvedBackend::cpu()).map(|r| r.result)
+}
 
 /// Synthetic recovery bounds (the 1e-4 m / 1e-3 deg).
 const SYNTHETIC_TRANSLATION_TOL_M: f64 = 1e-4;
@@ -178,7 +190,7 @@ fn point_to_plane_recovers_known_transform_with_and_without_robust_kernel() {
     let indexed = IcpTarget::new(target, normals, 1.0).expect("target");
     for huber_delta_m in [None, Some(0.05)] {
         let config = IcpConfig { huber_delta_m, ..IcpConfig::default() };
-        let result = icp(&source, &indexed, Pose::IDENTITY, &config).expect("icp");
+        let result = icp(&source, &indexed, Pose::IDENTITY, &config, ResolvedBackend::cpu()).expect("icp");
         assert_eq!(result.method_used, IcpMethod::PointToPlane);
         assert!(result.converged && !result.degenerate, "{huber_delta_m:?}: {result:?}");
         check_recovered(&result.target_from_source, &truth, &format!("point-to-plane, Huber {huber_delta_m:?}"));
@@ -190,7 +202,7 @@ fn point_to_plane_falls_back_to_point_to_point_without_normals() {
     let (source, target, truth) = synthetic_pair();
     let indexed = IcpTarget::new(target, Vec::new(), 1.0).expect("target");
     let config = IcpConfig { max_iterations: 200, ..IcpConfig::default() };
-    let result = icp(&source, &indexed, Pose::IDENTITY, &config).expect("icp");
+    let result = icp(&source, &indexed, Pose::IDENTITY, &config, ResolvedBackend::cpu()).expect("icp");
     assert_eq!(result.method_used, IcpMethod::PointToPoint, "no normals: fallback");
     assert!(result.converged, "{result:?}");
     check_recovered(&result.target_from_source, &truth, "point-to-point fallback");
