@@ -36,6 +36,10 @@ fn pairs() -> Vec<(&'static str, Vec<DVec3>, Vec<DVec3>)> {
 
 pub fn bench(c: &mut Criterion) {
     let config = MultiScaleConfig::default();
+    let uncached = MultiScaleConfig {
+        icp: georay::registration::IcpConfig { reuse_certified_correspondences: false, ..config.icp },
+        ..config.clone()
+    };
     let gpu = match GpuContext::new() {
         Ok(ctx) => {
             eprintln!("register bench GPU: {} ({})", ctx.adapter.name, ctx.adapter.device_type);
@@ -52,6 +56,10 @@ pub fn bench(c: &mut Criterion) {
         eprintln!("register bench {name}: {} source, {} target points", source.len(), target.len());
         group.bench_function(format!("{name}_cpu"), |b| {
             b.iter(|| register(&source, &target, Pose::IDENTITY, &config, ResolvedBackend::cpu()).unwrap())
+        });
+        // What the correspondence cache buys (same answers, see registration/correspondence_cache.rs).
+        group.bench_function(format!("{name}_cpu_no_cache"), |b| {
+            b.iter(|| register(&source, &target, Pose::IDENTITY, &uncached, ResolvedBackend::cpu()).unwrap())
         });
         if let Some(ctx) = &gpu {
             group.bench_function(format!("{name}_gpu"), |b| {

@@ -180,3 +180,15 @@ pub fn local_query(point_m: DVec3, origin_m: DVec3) -> [f32; 4] {
         [0.0; 4]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_i64_matches_floor() {
+        for x in [-2.5, -2.0, -1e-300, -0.0, 0.0, 0.3, 1.0, 7.999_999_999, -7.999_999_999, 1e15 + 0.5, -1e15 - 0.5] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+    }
+}

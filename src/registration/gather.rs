@@ -70,7 +70,7 @@ fn accumulate(
 fn gather(
     source_m: &[DVec3],
     target: &IcpTarget,
-    cache: &CorrespondenceCache,
+    cache: Option<&CorrespondenceCache>,
     pose: &Pose,
     anchor_m: DVec3,
     mode: Accumulate,
@@ -101,12 +101,14 @@ fn gather(
         s
     };
     let partials: Vec<Sums> = cache
-        .with_slots(source_m.len(), |slots| {
-            source_m
-                .par_chunks(CHUNK_POINTS)
-                .zip(slots.par_chunks_mut(CHUNK_POINTS))
-                .map(|(chunk, slots)| fused(chunk, Some(slots)))
-                .collect()
+        .and_then(|c| {
+            c.with_slots(source_m.len(), |slots| {
+                source_m
+                    .par_chunks(CHUNK_POINTS)
+                    .zip(slots.par_chunks_mut(CHUNK_POINTS))
+                    .map(|(chunk, slots)| fused(chunk, Some(slots)))
+                    .collect()
+            })
         })
         .unwrap_or_else(|| source_m.par_chunks(CHUNK_POINTS).map(|chunk| fused(chunk, None)).collect());
     // Chunk order, whatever the thread count.
@@ -117,21 +119,22 @@ fn gather(
     total
 }
 
-/// [`gather`] on the CPU (f64, the target's voxel hash), caching the grid's answers.
+/// [`gather`] on the CPU (f64, the target's voxel hash), caching the grid's answers unless told not to.
 pub(crate) struct CpuSums<'a> {
     source_m: &'a [DVec3],
     target: &'a IcpTarget,
-    cache: CorrespondenceCache,
+    cache: Option<CorrespondenceCache>,
 }
 
 impl<'a> CpuSums<'a> {
-    pub fn new(source_m: &'a [DVec3], target: &'a IcpTarget) -> Self {
-        Self { source_m, target, cache: CorrespondenceCache::new(source_m.len()) }
+    pub fn new(source_m: &'a [DVec3], target: &'a IcpTarget, reuse_correspondences: bool) -> Self {
+        let cache = reuse_correspondences.then(|| CorrespondenceCache::new(source_m.len()));
+        Self { source_m, target, cache }
     }
 }
 
 impl IterationSums for CpuSums<'_> {
     fn sums(&self, pose: &Pose, anchor_m: DVec3, mode: Accumulate, huber_delta_m: Option<f64>) -> Result<Sums> {
-        Ok(gather(self.source_m, self.target, &self.cache, pose, anchor_m, mode, huber_delta_m))
+        Ok(gather(self.source_m, self.target, self.cache.as_ref(), pose, anchor_m, mode, huber_delta_m))
     }
 }

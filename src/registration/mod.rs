@@ -18,7 +18,7 @@ use serde::Serialize;
 pub use icp::{icp, IcpConfig, IcpMethod};
 pub use multiscale::{register, MultiScaleConfig, Registration, RegistrationTimings, StageTimings};
 pub use normals::{estimate_normals, NormalConfig};
-pub use outliers::{remove_statistical_outliers, OutlierConfig};
+pub use outliers::{remove_outliers_with_normals, remove_statistical_outliers, CleanedWithNormals, OutlierConfig};
 pub use target::IcpTarget;
 pub use voxel::{voxel_downsample, voxel_downsample_weighted, voxel_downsample_with_normals, voxel_key};
 pub use voxel_hash::VoxelHashGrid;

@@ -262,7 +262,7 @@ pub fn register(
     let last_stage = stages.len() - 1;
     let mut result = None;
     for (k, stage) in stages.iter().enumerate() {
-        let cpu = CpuSums::new(&stage.source_m, &stage.target);
+        let cpu = CpuSums::new(&stage.source_m, &stage.target, config.icp.reuse_certified_correspondences);
         let backend: &dyn IterationSums = match &stage.gpu_icp {
             Some(g) => g,
             None => &cpu,

@@ -149,29 +149,3 @@ fn normal_from_neighbours(
     // Orient towards the sensor: n . (sensor - p) >= 0.
     Some(if normal.dot(config.sensor_origin_m - point_m) < 0.0 { -normal } else { normal })
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn plane_normal_faces_sensor() {
-        let pts: Vec<DVec3> = (0..100).map(|i| DVec3::new((i % 10) as f64, (i / 10) as f64, -2.0)).collect();
-        let normals = estimate_normals(&pts, &NormalConfig::default()).unwrap_or_default();
-        assert_eq!(normals.len(), 100);
-        for n in normals {
-            let n = n.unwrap_or(DVec3::ZERO);
-            assert!((n - DVec3::Z).length() < 1e-9, "{n:?}");
-        }
-    }
-
-    #[test]
-    fn collinear_and_coincident_neighbourhoods_have_no_normal() {
-        let line: Vec<DVec3> = (0..30).map(|i| DVec3::new(i as f64 * 0.1, 0.0, 0.0)).collect();
-        let normals = estimate_normals(&line, &NormalConfig::default()).unwrap_or_default();
-        assert!(normals.len() == 30 && normals.iter().all(Option::is_none), "{normals:?}");
-        let same = vec![DVec3::ONE; 12];
-        let normals = estimate_normals(&same, &NormalConfig::default()).unwrap_or_default();
-        assert!(normals.len() == 12 && normals.iter().all(Option::is_none));
-    }
-}

@@ -57,7 +57,7 @@ pub(crate) fn inlier_mask(points_m: &[DVec3], neighbours: &[Vec<u32>], config: &
 
 /// A cloud cleaned of outliers, with the normals of the kept points.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct CleanedWithNormals {
+pub struct CleanedWithNormals {
     /// Input indices of the kept points, ascending.
     pub kept_indices: Vec<u32>,
     /// The kept points' normals, in the same order.
@@ -67,7 +67,7 @@ pub(crate) struct CleanedWithNormals {
 /// [`remove_statistical_outliers`] followed by [`super::estimate_normals`] of the kept points, sharing
 /// one kd-tree: a kept point whose neighbour list lost no point has the same neighbours among the
 /// kept ones; the others take the kept prefix of a longer list from the same tree.
-pub(crate) fn remove_outliers_with_normals(
+pub fn remove_outliers_with_normals(
     points_m: &[DVec3],
     outliers: &OutlierConfig,
     normals: &NormalConfig,
@@ -110,48 +110,4 @@ pub(crate) fn remove_outliers_with_normals(
     }
     let n = normals_from_neighbour_lists(&kept, &lists, normals);
     Ok(CleanedWithNormals { kept_indices, normals: n })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn isolated_points_are_removed_and_order_kept() {
-        let mut pts: Vec<DVec3> =
-            (0..400).map(|i| DVec3::new((i % 20) as f64 * 0.1, (i / 20) as f64 * 0.1, 0.0)).collect();
-        pts.insert(37, DVec3::new(50.0, 0.0, 0.0));
-        pts.push(DVec3::new(0.0, -40.0, 9.0));
-        let kept = remove_statistical_outliers(&pts, &OutlierConfig::default()).unwrap_or_default();
-        assert_eq!(kept.len(), 400);
-        assert!(kept.iter().all(|p| p.length() < 10.0));
-        assert_eq!(kept[37], DVec3::new(17.0 * 0.1, 0.1, 0.0), "input order kept");
-    }
-
-    #[test]
-    fn shared_pass_normals_equal_normals_of_the_kept_points() {
-        // A wavy surface and a strict threshold, so many removed points sit in kept points' lists.
-        let pts: Vec<DVec3> = (0..900)
-            .map(|i| {
-                let (u, v) = (f64::from(i % 30) * 0.2, f64::from(i / 30) * 0.2);
-                let lift = if i % 7 == 0 { 0.15 } else { 0.0 };
-                DVec3::new(u, v, (u * 0.7).sin() * 0.3 + (v * 0.4).cos() * 0.2 + lift)
-            })
-            .collect();
-        let outliers = OutlierConfig { k_neighbours: 8, std_ratio: 0.3 };
-        let normal_config = NormalConfig { sensor_origin_m: DVec3::new(3.0, 3.0, 10.0), ..NormalConfig::default() };
-        let cleaned = remove_outliers_with_normals(&pts, &outliers, &normal_config).unwrap_or_default();
-        let kept: Vec<DVec3> = cleaned.kept_indices.iter().map(|&i| pts[i as usize]).collect();
-        assert_eq!(kept, remove_statistical_outliers(&pts, &outliers).unwrap_or_default());
-        assert!(kept.len() < 850 && kept.len() > 300, "{} kept", kept.len());
-        let direct = super::super::estimate_normals(&kept, &normal_config).unwrap_or_default();
-        assert_eq!(direct.len(), cleaned.normals.len());
-        for (i, (a, b)) in cleaned.normals.iter().zip(&direct).enumerate() {
-            match (a, b) {
-                (Some(a), Some(b)) => assert!((*a - *b).length() < 1e-9, "point {i}: {a:?} vs {b:?}"),
-                (None, None) => {}
-                _ => panic!("point {i}: {a:?} vs {b:?}"),
-            }
-        }
-    }
 }

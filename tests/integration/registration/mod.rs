@@ -17,6 +17,7 @@ use crate::common::shared_data;
 mod backends;
 mod cli;
 mod gpu_icp;
+mod preprocess;
 
 /// Multi-scale registration on the CPU, its result only.
 fn register(
@@ -220,6 +221,10 @@ fn multiscale_recovers_known_transform_and_is_thread_count_independent() {
     let one = run(1);
     let two = run(2);
     assert_eq!(one, two, "same result whatever the thread count");
+    let uncached =
+        MultiScaleConfig { icp: IcpConfig { reuse_certified_correspondences: false, ..config.icp }, ..config.clone() };
+    let searched = register(&source, &target, Pose::IDENTITY, &uncached).expect("register without the cache");
+    assert_eq!(one, searched, "the correspondence cache changes speed only");
     // Downsampled clouds no longer share points: planes still pin the pose down.
     let (t_m, r_deg) = pose_error(&one.target_from_source, &truth);
     assert!(t_m < 2e-3 && r_deg < 2e-2, "multiscale: {t_m} m, {r_deg} deg, {one:?}");
