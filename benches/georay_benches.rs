@@ -1,4 +1,5 @@
 //! georay's criterion benches: one binary sharing one GPU device, one module per area.
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests and benches fail loudly on broken fixtures")]
 
 mod backproject;
 mod project_points;

@@ -3,7 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 /// Compute backend selection, carried by every options struct and `--backend` on the CLI.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// The WGSL kernel on a wgpu device (fails when no adapter exists).

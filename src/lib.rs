@@ -15,6 +15,7 @@ pub mod inspect;
 pub mod io;
 pub mod kernels;
 pub mod project;
+#[cfg(feature = "reference")]
 pub mod reference;
 pub mod registration;
 pub mod report;

@@ -3,7 +3,8 @@
 use serde::Serialize;
 
 /// How the images that see a point (in view, not occluded, not masked) colour it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum ColorPolicy {
     /// The image taken closest in time to the point's own GPS time (least motion in between);

@@ -3,7 +3,8 @@
 use serde::Serialize;
 
 /// Which world to build.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum SceneKind {
     /// Road corridor driven by a wheel-based MMS.
@@ -13,7 +14,8 @@ pub enum SceneKind {
 }
 
 /// Which platform surveys the plots.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum PlotsPlatform {
     /// A UAV 20 m above the field at 4 m/s.

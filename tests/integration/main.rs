@@ -1,4 +1,5 @@
 //! georay's integration tests: one binary, one module per area.
+#![allow(clippy::unwrap_used, clippy::expect_used, reason = "tests and benches fail loudly on broken fixtures")]
 
 mod common;
 
