@@ -52,7 +52,9 @@ fn base_sim() -> &'static Path {
     static BASE: OnceLock<PathBuf> = OnceLock::new();
     BASE.get_or_init(|| {
         let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("colorize_cli_sim");
-        let _ = std::fs::remove_dir_all(&root);
+        if root.exists() {
+            std::fs::remove_dir_all(&root).unwrap();
+        }
         let w = SIM_IMAGE_W.to_string();
         let h = SIM_IMAGE_H.to_string();
         let out = georay(&[

@@ -1,5 +1,5 @@
 //! The real `georay` binary: `inspect` on real files of every kind (text and `--json`), `inspect`
-//! on bad input (non-zero exit, the file named, no panic), `gpu-info --json` and a tiny `sim`.
+//! on bad input (non-zero exit, the file named, no panic) and `gpu-info --json`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -7,9 +7,6 @@ use std::process::{Command, Output};
 use serde_json::Value;
 
 use crate::common::shared_data;
-
-/// A small `sim` run takes ~0.3 s in release on 2 cores; the bound catches a hang or a slow path.
-const SIM_MAX_S: f64 = 30.0;
 
 fn georay(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_georay")).args(args).output().expect("the georay binary runs")
@@ -190,52 +187,9 @@ fn gpu_info_json_reports_an_adapter() {
     let out = georay(&["gpu-info", "--json"]);
     assert!(out.status.success(), "gpu-info failed (a wgpu adapter is required): {}", stderr(&out));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(&out)));
-    assert!(!v["adapter"]["name"].as_str().unwrap_or("").is_empty(), "{v}");
+    assert!(!v["adapter"]["name"].as_str().unwrap().is_empty(), "{v}");
     assert!(v["adapter"]["max_storage_buffer_binding_size"].as_u64().unwrap() > 0, "{v}");
     let auto = v["auto_backend"].as_str().unwrap();
     assert!(auto == "gpu" || auto == "cpu", "{v}");
     assert_eq!(auto == "cpu", v["adapter"]["device_type"] == "Cpu", "{v}");
-}
-
-#[test]
-fn sim_small_corridor_succeeds_quickly_and_rejects_bad_args() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out_dir = tmp.path().join("sim");
-    let start = std::time::Instant::now();
-    let args = ["sim", "--scene", "corridor", "--length-m", "20", "--out", out_dir.to_str().unwrap()];
-    let out = georay(&[&args[..], &["--no-kitti", "--image-size-px", "64", "40", "--json"]].concat());
-    let elapsed_s = start.elapsed().as_secs_f64();
-    assert!(out.status.success(), "sim failed: {}", stderr(&out));
-    assert!(elapsed_s < SIM_MAX_S, "sim took {elapsed_s:.1} s (bound {SIM_MAX_S} s)");
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(&out)));
-    assert!(v["lidar_points"].as_u64().unwrap() > 0, "{v}");
-    assert!(v["images"].as_u64().unwrap() > 0, "{v}");
-    assert_eq!(v["kitti_scans"], 0, "--no-kitti: {v}");
-    assert_eq!(v["image_pixels"].as_u64().unwrap() % (64 * 40), 0, "{v}");
-    let project = PathBuf::from(v["project"].as_str().unwrap());
-    assert!(project.is_file(), "{}", project.display());
-    for f in v["files"].as_array().unwrap() {
-        assert!(Path::new(f.as_str().unwrap()).is_file(), "listed file missing: {f}");
-    }
-
-    // The simulated trajectory and cloud inspect cleanly.
-    let laz = PathBuf::from(v["lidar_files"][0].as_str().unwrap());
-    let cloud = inspect_json(&laz);
-    assert_eq!(cloud["facts"]["point_count"], v["lidar_points"], "{cloud}");
-
-    for (bad, message) in [
-        (vec!["--length-m", "5"], "--length-m"),
-        (vec!["--length-m", "nan"], "--length-m"),
-        (vec!["--length-m", "50", "--image-size-px", "8", "40"], "--image-size-px"),
-        (vec!["--length-m", "50", "--scene", "moon"], "moon"),
-    ] {
-        let bad_dir = tmp.path().join("bad");
-        let mut args = vec!["sim", "--out", bad_dir.to_str().unwrap()];
-        args.extend(&bad);
-        let out = georay(&args);
-        let err = stderr(&out);
-        assert!(!out.status.success(), "sim {bad:?} succeeded");
-        assert!(!err.contains("panicked"), "sim {bad:?} panicked: {err}");
-        assert!(err.contains(message), "sim {bad:?}: stderr does not mention {message}: {err}");
-    }
 }

@@ -42,7 +42,9 @@ struct Dataset {
 
 fn generate_into(name: &str, cfg: &SimConfig) -> Dataset {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("qc_backproject").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
     std::fs::create_dir_all(&dir).unwrap();
     let summary = generate(cfg, &dir, &mut |_| {}).unwrap();
     let project = Project::load(&summary.project).unwrap();

@@ -15,7 +15,9 @@ const POINT: &str = "--point=12,0.2,0";
 
 fn dataset(name: &str, boresight_error_deg: f64) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("qc_snapshots").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = SimConfig {
         length_m: 40.0,
@@ -40,7 +42,9 @@ fn georay(args: &[&str]) -> serde_json::Value {
 
 fn out_dir(name: &str) -> PathBuf {
     let dir = clean().parent().unwrap().join(name);
-    let _ = std::fs::remove_dir_all(&dir);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
     dir
 }
 
@@ -104,10 +108,10 @@ fn snapshot_intersect_measurements_red_and_3d_view_has_points_and_label_ink() {
         let png = Path::new(snap["png"].as_str().unwrap());
         assert!(marked_near(png, &snap["pixel_measured"], |p| p == [255, 0, 0]), "red mark in {}", png.display());
     }
-    let Some(view) = json["snapshots"]["view_3d"].as_str() else {
-        eprintln!("3D view skipped: {}", json["snapshots"]["view_3d_skipped"]);
-        return;
-    };
+    // The default backend (auto) draws with any adapter, lavapipe included: a skipped view fails.
+    let view = json["snapshots"]["view_3d"]
+        .as_str()
+        .unwrap_or_else(|| panic!("3D view skipped: {}", json["snapshots"]["view_3d_skipped"]));
     let img = image::open(view).unwrap().to_rgb8();
     let drawn = img.pixels().filter(|p| p.0 != [20, 22, 28]).count();
     assert!(drawn * 5 > img.pixels().len(), "only {drawn} non-background pixels in the 3D view");

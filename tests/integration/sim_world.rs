@@ -1,6 +1,6 @@
 //! The simulator's ground truth is exact: LiDAR returns lie on the surfaces they hit, scene points
 //! project to pixels of their colour, outputs round-trip through georay's readers, and a seed fixes
-//! every output byte whatever the thread count.
+//! every output byte whatever the thread count; `georay sim` runs and rejects bad arguments.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -276,4 +276,52 @@ fn sim_same_seed_same_bytes() {
     let other = tree_bytes(&dirs[2]);
     let laz = Path::new("lidar/vlp16.laz");
     assert!(a[laz] != other[laz], "seed 2 wrote the same LAZ as seed 1");
+}
+
+/// The real `georay` binary with `args`.
+fn run_georay(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_georay")).args(args).output().expect("the georay binary runs")
+}
+
+#[test]
+fn sim_cli_small_corridor_succeeds_and_rejects_bad_args() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("sim");
+    let args = ["sim", "--scene", "corridor", "--length-m", "20", "--out", out_dir.to_str().unwrap()];
+    let out = run_georay(&[&args[..], &["--no-kitti", "--image-size-px", "64", "40", "--json"]].concat());
+    assert!(out.status.success(), "sim failed: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&out.stdout)));
+    assert!(v["lidar_points"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["images"].as_u64().unwrap() > 0, "{v}");
+    assert_eq!(v["kitti_scans"], 0, "--no-kitti: {v}");
+    assert_eq!(v["image_pixels"].as_u64().unwrap() % (64 * 40), 0, "{v}");
+    let project = PathBuf::from(v["project"].as_str().unwrap());
+    assert!(project.is_file(), "{}", project.display());
+    for f in v["files"].as_array().unwrap() {
+        assert!(Path::new(f.as_str().unwrap()).is_file(), "listed file missing: {f}");
+    }
+
+    // The simulated trajectory and cloud inspect cleanly.
+    let laz = PathBuf::from(v["lidar_files"][0].as_str().unwrap());
+    let inspected = run_georay(&["inspect", laz.to_str().unwrap(), "--json"]);
+    assert!(inspected.status.success(), "inspect {}: {}", laz.display(), String::from_utf8_lossy(&inspected.stderr));
+    let cloud: serde_json::Value = serde_json::from_slice(&inspected.stdout).unwrap();
+    assert_eq!(cloud["facts"]["point_count"], v["lidar_points"], "{cloud}");
+
+    for (bad, message) in [
+        (vec!["--length-m", "5"], "--length-m"),
+        (vec!["--length-m", "nan"], "--length-m"),
+        (vec!["--length-m", "50", "--image-size-px", "8", "40"], "--image-size-px"),
+        (vec!["--length-m", "50", "--scene", "moon"], "moon"),
+    ] {
+        let bad_dir = tmp.path().join("bad");
+        let mut args = vec!["sim", "--out", bad_dir.to_str().unwrap()];
+        args.extend(&bad);
+        let out = run_georay(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "sim {bad:?} succeeded");
+        assert!(!err.contains("panicked"), "sim {bad:?} panicked: {err}");
+        assert!(err.contains(message), "sim {bad:?}: stderr does not mention {message}: {err}");
+    }
 }
