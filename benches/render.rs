@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, Throughput};
 use georay::gpu::GpuContext;
-use georay::report::snapshots::{render_solution_view, NearPoints};
+use georay::report::solution_view::{render_solution_view, NearPoints};
 use georay_render::PointCloudRenderer;
 use glam::Vec3;
 

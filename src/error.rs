@@ -36,6 +36,9 @@ pub enum Error {
     /// No GPU adapter; the message says what to install.
     #[error("no GPU adapter found: {0}")]
     NoAdapter(String),
+    /// The shipped font could not be parsed (a broken build, not bad input).
+    #[error("font: {0}")]
+    Font(String),
     /// A GPU operation failed.
     #[error("GPU error: {0}")]
     Gpu(String),

@@ -1,7 +1,5 @@
 //! Backprojection queries: every image that sees a 3D point, with its pixel, sorted by distance.
 
-use std::path::Path;
-
 use glam::{DVec2, DVec3};
 use serde::Serialize;
 
@@ -190,18 +188,4 @@ fn is_hidden(
     }
     let map = build_depth_map(None, camera, camera_from_world, &near, options.splat_radius_px)?;
     Ok(!map.is_visible(seen.pixel.x, seen.pixel.y, seen.depth_m, &options.depth_tolerance))
-}
-
-/// Read `image_path`, mark `pixel` (magenta cross and circle, georay-render's overlays) and write
-/// the PNG `out_path`.
-pub fn write_snapshot(image_path: &Path, pixel: DVec2, out_path: &Path) -> Result<()> {
-    use crate::report::snapshots;
-    let mut image = snapshots::load_image(image_path, 1.0)?;
-    snapshots::draw_point_marker(
-        &mut image,
-        snapshots::overlay_px(pixel),
-        snapshots::MARKER_RADIUS_PX,
-        snapshots::MAGENTA,
-    );
-    snapshots::save_png(out_path, &image)
 }

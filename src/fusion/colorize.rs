@@ -19,13 +19,13 @@ use super::colorize_images::ImageCache;
 use super::depth_map::{BinnedPoints, DepthTolerance, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_image, DeviceImages, SamplingBackend, SamplingOptions, SamplingPipelines};
-use crate::gpu::GpuContext;
+use crate::gpu::{GpuContext, ResolvedBackend};
 use crate::io::{
     open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
 };
 use crate::kernels::visibility_sample::STATUS_VISIBLE;
 use crate::project::Project;
-use crate::{Backend, Error, Result};
+use crate::{Error, Result};
 
 /// Name of the per-point extra-bytes field holding the chosen image id (u32::MAX = uncoloured).
 pub const IMAGE_ID_FIELD: &str = "image_id";
@@ -37,8 +37,6 @@ pub const VIEW_COUNT_FIELD: &str = "view_count";
 pub struct ColorizeOptions {
     /// Image choice / blend policy.
     pub policy: ColorPolicy,
-    /// Kernel backend for projection, depth splatting and visibility sampling.
-    pub backend: Backend,
     /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
     pub chunk_points: usize,
     /// Images within this many seconds of a chunk's time span are candidates.
@@ -57,7 +55,6 @@ impl Default for ColorizeOptions {
     fn default() -> Self {
         Self {
             policy: ColorPolicy::default(),
-            backend: Backend::Auto,
             chunk_points: 1 << 20,
             time_window_s: 2.0,
             splat_radius_px: 3,
@@ -97,12 +94,15 @@ pub struct ColorizeSummary {
 }
 
 /// Colorize `input` (LAS/LAZ or any point format georay reads) with `project`'s images into
-/// `output` (.las/.laz, written atomically). `progress(points_done, points_total)` is called per chunk.
+/// `output` (.las/.laz, written atomically). Projection, depth splatting and visibility sampling
+/// run where `backend` says (its kernel device, or the CPU twins); no device is opened here.
+/// `progress(points_done, points_total)` is called per chunk.
 pub fn colorize_file(
     project: &Project,
     input: &Path,
     output: &Path,
     options: &ColorizeOptions,
+    backend: ResolvedBackend,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
     let started = Instant::now();
@@ -111,9 +111,9 @@ pub fn colorize_file(
     }
     let trajectory = super::sensors::project_trajectory(project)?;
     let catalogue = ImageCatalog::for_colorize(project, &trajectory)?;
-    let ctx = GpuContext::resolve(options.backend)?;
-    let pipelines = ctx.as_ref().map(SamplingPipelines::new).transpose()?;
-    let gpu = ctx.as_ref().zip(pipelines.as_ref());
+    let ctx = backend.kernel_device();
+    let pipelines = ctx.map(SamplingPipelines::new).transpose()?;
+    let gpu = ctx.zip(pipelines.as_ref());
     let mut reader = open_point_cloud(input)?;
     let total = reader.point_count();
     let write_options = LasWriteOptions {

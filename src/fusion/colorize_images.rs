@@ -1,57 +1,12 @@
-//! Colorize inputs beside the image catalogue: camera masks, and decoded images (mask in alpha) on demand.
+//! Colorize inputs beside the image catalogue: decoded images (the camera's mask in alpha) on demand.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
+use super::camera_mask::Mask;
 use super::image_catalog::{CatalogCamera, ImageCatalog};
-use crate::camera::Camera;
 use crate::cpu::visibility_sample::sample_bilinear_rgba8;
 use crate::io::read_image;
 use crate::kernels::visibility_sample::pack_rgba8;
-use crate::{Error, Result};
-
-/// Per-camera mask: true = usable pixel (the mask image's pixel is non-zero).
-#[derive(Debug, Clone)]
-pub struct Mask {
-    width_px: u32,
-    usable: Vec<bool>,
-}
-
-impl Mask {
-    /// Whether the pixel nearest `(u_px, v_px)` may be used; false outside the mask (a column past
-    /// the right edge must not wrap onto the next row, nor a negative one clamp onto column 0).
-    pub fn allows(&self, u_px: f32, v_px: f32) -> bool {
-        let (x, y) = ((u_px + 0.5).floor(), (v_px + 0.5).floor());
-        if !(x >= 0.0 && y >= 0.0 && x < self.width_px as f32) {
-            return false;
-        }
-        self.usable.get(y as usize * self.width_px as usize + x as usize).copied().unwrap_or(false)
-    }
-}
-
-/// Load a mask; its size must be the camera's.
-pub fn read_mask(path: &Path, camera: &Camera) -> Result<Mask> {
-    let decode = |e: image::ImageError| match e {
-        image::ImageError::IoError(io) => Error::io(path, io),
-        other => Error::format(path, None, format!("mask: expected a PNG or JPEG image: {other}")),
-    };
-    let reader = image::ImageReader::open(path).map_err(|e| Error::io(path, e))?;
-    let img = reader.with_guessed_format().map_err(|e| Error::io(path, e))?.decode().map_err(decode)?;
-    if img.width() != camera.width_px || img.height() != camera.height_px {
-        return Err(Error::InvalidInput(format!(
-            "mask {} is {}x{} px but the camera images are {}x{} px",
-            path.display(),
-            img.width(),
-            img.height(),
-            camera.width_px,
-            camera.height_px
-        )));
-    }
-    // Non-zero at the file's own bit depth: going through 8 bits would round 16-bit values 1..128
-    // to 0 and mask pixels the file marks usable.
-    let usable = img.to_rgb16().pixels().map(|p| p.0 != [0, 0, 0]).collect();
-    Ok(Mask { width_px: img.width(), usable })
-}
 
 /// A decoded image as the `visibility_sample` kernel reads it: packed RGBA8 with the camera's mask
 /// folded into alpha (0 = masked), and the exposure gain applied when sampling.
@@ -70,7 +25,7 @@ pub struct LoadedImage {
 impl LoadedImage {
     /// From 8-bit RGB; a pixel is usable where `mask` (of the same size) allows it, or everywhere.
     pub fn from_rgb8(img: &image::RgbImage, gain: f32, mask: Option<&Mask>) -> Self {
-        let usable = |i: usize| mask.is_none_or(|m| m.usable.get(i).copied().unwrap_or(false));
+        let usable = |i: usize| mask.is_none_or(|m| m.allows_index(i));
         let rgba = img.pixels().enumerate().map(|(i, p)| pack_rgba8(p.0, usable(i))).collect();
         Self { width_px: img.width(), height_px: img.height(), rgba, gain }
     }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use glam::DVec3;
 
-use super::colorize_images::{read_mask, Mask};
+use super::camera_mask::{read_mask, Mask};
 use super::sensors::{camera_from_spec, image_camera_from_world};
 use crate::camera::Camera;
 use crate::geometry::Pose;

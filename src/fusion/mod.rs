@@ -2,6 +2,7 @@
 //! backprojection queries and multi-ray intersection.
 
 pub mod backproject;
+pub mod camera_mask;
 pub mod colorize;
 pub mod colorize_blend;
 pub mod colorize_images;

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::backproject::{backproject_in, BackprojectOptions};
@@ -110,13 +110,36 @@ impl Acc {
     }
 }
 
-/// Compare the delivered and true catalogues (same project images, different poses) on `check_points`.
-pub fn calibration_qc(
+/// One check point seen in one image by both the delivered and the true model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct QcPair {
+    /// Index into the catalogues' images (the same in both).
+    pub image_index: usize,
+    /// The check point's pixel under the true calibration and trajectory.
+    pub true_px: DVec2,
+    /// Its pixel backprojected through the delivered project.
+    pub backprojected_px: DVec2,
+}
+
+/// The (check point, image) pairs of a QC comparison, in check-point then distance order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct QcPairs {
+    /// Pairs both models see.
+    pub pairs: Vec<QcPair>,
+    /// Check points seen by at least one delivered image.
+    pub check_points_seen: usize,
+    /// Delivered hits the true model puts outside its image (not paired).
+    pub outside_true_image: usize,
+}
+
+/// Every (check point, image) pair the delivered and the true catalogues (same project images,
+/// different poses) both see.
+pub fn qc_pairs(
     delivered: &ImageCatalog,
     truth: &ImageCatalog,
     check_points: &[CheckPoint],
     options: &QcOptions,
-) -> Result<QcReport> {
+) -> Result<QcPairs> {
     let same = delivered.images.len() == truth.images.len()
         && delivered
             .images
@@ -127,22 +150,40 @@ pub fn calibration_qc(
         return Err(Error::InvalidInput("QC: delivered and true catalogues list different images".into()));
     }
     let bp = BackprojectOptions { max_range_m: options.max_range_m, ..Default::default() };
-    let mut per_image: BTreeMap<usize, Acc> = BTreeMap::new();
-    let (mut seen, mut outside_true_image) = (0, 0);
+    let mut out = QcPairs::default();
     for check in check_points {
         let result = backproject_in(delivered, check.point_in_world, &bp)?;
-        seen += usize::from(!result.hits.is_empty());
+        out.check_points_seen += usize::from(!result.hits.is_empty());
         for hit in &result.hits {
             let image = &truth.images[hit.image_index];
             let mut camera = truth.cameras[image.camera_index].camera;
             camera.max_range_m = options.max_range_m;
+            // A rejected true projection is a counted outcome (outside the true image), not an error.
             match camera.project(image.camera_from_world.transform_point(check.point_in_world)) {
-                Ok(true_point) => {
-                    per_image.entry(hit.image_index).or_default().add(true_point.pixel.distance(hit.pixel))
-                }
-                Err(_) => outside_true_image += 1,
+                Ok(true_point) => out.pairs.push(QcPair {
+                    image_index: hit.image_index,
+                    true_px: true_point.pixel,
+                    backprojected_px: hit.pixel,
+                }),
+                Err(_) => out.outside_true_image += 1,
             }
         }
+    }
+    Ok(out)
+}
+
+/// Compare the delivered and true catalogues (same project images, different poses) on `check_points`.
+pub fn calibration_qc(
+    delivered: &ImageCatalog,
+    truth: &ImageCatalog,
+    check_points: &[CheckPoint],
+    options: &QcOptions,
+) -> Result<QcReport> {
+    let QcPairs { pairs, check_points_seen: seen, outside_true_image } =
+        qc_pairs(delivered, truth, check_points, options)?;
+    let mut per_image: BTreeMap<usize, Acc> = BTreeMap::new();
+    for pair in &pairs {
+        per_image.entry(pair.image_index).or_default().add(pair.true_px.distance(pair.backprojected_px));
     }
     let mut per_camera: BTreeMap<usize, (usize, Acc)> = BTreeMap::new();
     let mut all = Acc::default();

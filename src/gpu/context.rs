@@ -2,11 +2,14 @@
 
 use serde::Serialize;
 
-use crate::{Backend, Error, Result};
+use crate::{Error, Result};
 
 /// What to install when no adapter exists (named in the error).
 const INSTALL_HINT: &str = "install a Vulkan driver: on Debian/Ubuntu `apt-get install mesa-vulkan-drivers \
      libvulkan1` gives lavapipe (software Vulkan); or use --backend cpu";
+
+/// Devices made by [`GpuContext::new`] in this process.
+static DEVICES_CREATED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// Adapter facts reported to users (`georay gpu-info`, `--json` summaries, benches).
 #[derive(Debug, Clone, Serialize)]
@@ -73,6 +76,7 @@ impl GpuContext {
             })
             .await
             .map_err(|e| Error::Gpu(format!("request_device on {}: {e}", info.name)))?;
+        DEVICES_CREATED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let is_cpu_adapter = info.device_type == wgpu::DeviceType::Cpu;
         let adapter = AdapterSummary {
             name: info.name.clone(),
@@ -88,17 +92,9 @@ impl GpuContext {
         Ok(Self { device, queue, adapter, is_cpu_adapter })
     }
 
-    /// Resolve a requested backend to the one that runs: `Auto` takes the GPU only when a real
-    /// (non-CPU) adapter exists. Returns the context when the GPU is chosen.
-    pub fn resolve(backend: Backend) -> Result<Option<Self>> {
-        match backend {
-            Backend::Cpu => Ok(None),
-            Backend::Gpu => Self::new().map(Some),
-            Backend::Auto => match Self::new() {
-                Ok(ctx) if !ctx.is_cpu_adapter => Ok(Some(ctx)),
-                Ok(_) | Err(_) => Ok(None),
-            },
-        }
+    /// wgpu devices this process has created (a whole `georay` run makes at most one).
+    pub fn devices_created() -> usize {
+        DEVICES_CREATED.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Largest storage binding in bytes.

@@ -1,8 +1,57 @@
-//! Encoding of point chunks into raw LAS point records (formats 0-3 and 6-8, plus extra bytes).
+//! Encoding of point chunks into raw LAS point records (formats 0-3 and 6-8, plus the extra-bytes
+//! fields a writer is set up with).
 
-use super::chunk::PointChunk;
+use super::chunk::{ExtraValues, PointChunk};
 use super::extra_bytes::push_value_bytes;
-use super::las_write::{extra_column, ExtraFieldSpec};
+
+/// Type of an extra-bytes field to write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExtraType {
+    U8,
+    U16,
+    U32,
+    F32,
+    F64,
+}
+
+impl ExtraType {
+    pub(crate) fn las_data_type(self) -> u8 {
+        match self {
+            Self::U8 => 1,
+            Self::U16 => 3,
+            Self::U32 => 5,
+            Self::F32 => 9,
+            Self::F64 => 10,
+        }
+    }
+}
+
+/// An extra-bytes field the writer adds to every record, taken from `PointChunk::extra` by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExtraFieldSpec {
+    /// Field name (at most 32 bytes), e.g. "image_id".
+    pub name: String,
+    /// Stored type; the chunk's field must have this type.
+    pub data_type: ExtraType,
+    /// Description (at most 32 bytes).
+    pub description: String,
+}
+
+/// The values of extra field `name` in `chunk`, checked against its declared type.
+pub(crate) fn extra_column<'a>(chunk: &'a PointChunk, spec: &ExtraFieldSpec) -> Result<&'a ExtraValues, String> {
+    let field = chunk
+        .extra_field(&spec.name)
+        .ok_or_else(|| format!("chunk lacks the extra field {:?} the writer was set up with", spec.name))?;
+    if field.values.las_data_type() != spec.data_type.las_data_type() {
+        return Err(format!(
+            "extra field {:?} has LAS data type {}, expected {:?}",
+            spec.name,
+            field.values.las_data_type(),
+            spec.data_type
+        ));
+    }
+    Ok(&field.values)
+}
 
 /// Quantizes one coordinate; Err when it is not finite or does not fit an i32.
 fn quantize(v: f64, t: &las::Transform) -> Option<i32> {

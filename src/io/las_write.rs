@@ -7,43 +7,11 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use super::atomic::AtomicFile;
-use super::chunk::{ExtraValues, PointChunk};
+use super::chunk::PointChunk;
 use super::extra_bytes;
+use super::las_encode::{encode_records, ExtraFieldSpec};
 use super::las_read::{las_error, GpsTimeType};
 use crate::{Error, Result};
-
-/// Type of an extra-bytes field to write.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ExtraType {
-    U8,
-    U16,
-    U32,
-    F32,
-    F64,
-}
-
-impl ExtraType {
-    fn las_data_type(self) -> u8 {
-        match self {
-            Self::U8 => 1,
-            Self::U16 => 3,
-            Self::U32 => 5,
-            Self::F32 => 9,
-            Self::F64 => 10,
-        }
-    }
-}
-
-/// An extra-bytes field the writer adds to every record, taken from `PointChunk::extra` by name.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExtraFieldSpec {
-    /// Field name (at most 32 bytes), e.g. "image_id".
-    pub name: String,
-    /// Stored type; the chunk's field must have this type.
-    pub data_type: ExtraType,
-    /// Description (at most 32 bytes).
-    pub description: String,
-}
 
 /// Options of [`LasWriter`].
 #[derive(Debug, Clone, PartialEq)]
@@ -214,7 +182,7 @@ impl LasWriter {
         if self.writer.is_none() {
             self.start(chunk)?;
         }
-        let bytes = super::las_encode::encode_records(
+        let bytes = encode_records(
             chunk,
             self.format_id,
             &self.transforms,
@@ -271,20 +239,4 @@ impl Drop for LasWriter {
         }
         // `out` drops here: the temporary file is deleted, `path` untouched.
     }
-}
-
-/// The values of extra field `name` in `chunk`, checked against its declared type.
-pub(crate) fn extra_column<'a>(chunk: &'a PointChunk, spec: &ExtraFieldSpec) -> Result<&'a ExtraValues, String> {
-    let field = chunk
-        .extra_field(&spec.name)
-        .ok_or_else(|| format!("chunk lacks the extra field {:?} the writer was set up with", spec.name))?;
-    if field.values.las_data_type() != spec.data_type.las_data_type() {
-        return Err(format!(
-            "extra field {:?} has LAS data type {}, expected {:?}",
-            spec.name,
-            field.values.las_data_type(),
-            spec.data_type
-        ));
-    }
-    Ok(&field.values)
 }

@@ -21,8 +21,9 @@ pub use chunk::{ExtraField, ExtraValues, FieldSet, PointChunk};
 pub use extra_bytes::ExtraBytesDescriptor;
 pub use kitti::{read_kitti_bin, write_kitti_bin, KITTI_RECORD_BYTES, REFLECTANCE};
 pub use las_check::SUPPORTED_POINT_FORMATS;
+pub use las_encode::{ExtraFieldSpec, ExtraType};
 pub use las_read::{GpsTimeType, LasInfo, LasReader, VlrInfo};
-pub use las_write::{ExtraFieldSpec, ExtraType, LasWriteOptions, LasWriter};
+pub use las_write::{LasWriteOptions, LasWriter};
 pub use pcd::{read_pcd, read_pcd_meta};
 pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{
@@ -180,4 +181,23 @@ fn take_range(chunk: &PointChunk, next: &mut usize, max: usize) -> Option<PointC
         return Some(chunk.clone());
     }
     Some(chunk.slice(a..b))
+}
+
+/// Positions of the points of `paths` whose GPS time lies within `half_window_s` of `time_s`, in
+/// file and record order, streamed chunk by chunk (memory holds the kept points only); a file
+/// without GPS time is an error.
+pub fn read_positions_near_time(paths: &[PathBuf], time_s: f64, half_window_s: f64) -> Result<Vec<glam::DVec3>> {
+    let mut points = Vec::new();
+    for path in paths {
+        let mut reader = open_point_cloud(path)?;
+        while let Some(chunk) = reader.next_chunk(DEFAULT_CHUNK_POINTS)? {
+            let times = chunk
+                .gps_time_s
+                .as_deref()
+                .ok_or_else(|| Error::format(path, None, "no GPS time: points cannot be selected by time"))?;
+            let near = |t: f64| (t - time_s).abs() <= half_window_s;
+            points.extend(chunk.positions_m.iter().zip(times).filter(|(_, t)| near(**t)).map(|(p, _)| *p));
+        }
+    }
+    Ok(points)
 }

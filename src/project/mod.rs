@@ -4,6 +4,7 @@ mod glob;
 mod image_times;
 pub mod kitti_calib;
 pub mod project_file;
+mod sensor_spec;
 mod trajectory_spec;
 mod validate;
 

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use super::project_file::{CameraModelKind, CameraModelSpec, FrameSpec, MountingSpec};
+use super::sensor_spec::{CameraModelKind, CameraModelSpec, MountingSpec};
+use super::trajectory_spec::FrameSpec;
 use crate::{Error, Result};
 
 /// LiDAR file formats a project may name.

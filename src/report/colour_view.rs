@@ -6,7 +6,7 @@ use std::path::Path;
 use georay_render::{PointCloudRenderer, PointColors, PointScene, View};
 use glam::{DVec3, Vec3};
 
-use super::snapshots::{render_error, save_png};
+use super::draw::{render_error, save_png};
 use crate::fusion::colorize::IMAGE_ID_FIELD;
 use crate::fusion::colorize_blend::UNCOLOURED_IMAGE_ID;
 use crate::gpu::GpuContext;

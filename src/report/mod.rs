@@ -1,6 +1,9 @@
-//! QC outputs people look at: image overlays, colour maps (later: HTML/PNG/JSON reports).
+//! QC pictures people look at, all drawn on georay-render: snapshots, LiDAR overlays, QC panels,
+//! 3D views (later: HTML/PNG/JSON reports).
 
-pub mod colormap;
 pub mod colour_view;
-pub mod overlay;
+pub mod depth_overlay;
+pub mod draw;
+pub mod qc_panel;
 pub mod snapshots;
+pub mod solution_view;

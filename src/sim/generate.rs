@@ -7,19 +7,16 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::camera_render::{render_image, PixelRays};
-use super::config::{PlotsPlatform, SceneKind, SimConfig};
-use super::corridor::build_corridor;
+use super::config::SimConfig;
 use super::imu::{imu_csv, simulate_imu, ImuNoise};
 use super::lidar::{simulate_revolution, LidarNoise};
 use super::noise::{gaussian, random_walk};
 use super::outputs::{
     kitti_chunk, local_enu, revolution_chunks, sbet_records, small_rotation, write_json, write_kitti_odometry_calib,
 };
-use super::platform::Motion;
-use super::plots::build_plots;
-use super::rig::{mms_rig, nadir_rig, SimCamera, SimLidar};
-use super::scene::Scene;
-use crate::geometry::{Mounting, Pose};
+use super::rig::SimCamera;
+use super::world::{build_world, World};
+use crate::geometry::Pose;
 use crate::io::{write_atomically, write_kitti_bin, ExtraFieldSpec, ExtraType, LasWriteOptions, LasWriter};
 use crate::project::{write_image_times, ImageTime};
 use crate::trajectory::{kitti::write_kitti, kitti::write_times, sbet::write_sbet, tum::write_tum, Trajectory};
@@ -37,57 +34,6 @@ pub struct SimSummary {
     pub image_pixels: u64,
     pub kitti_scans: u64,
     pub files: Vec<PathBuf>,
-}
-
-/// The built world and platform of a configuration.
-pub struct World {
-    pub scene: Scene,
-    pub motion: Motion,
-    pub cameras: Vec<SimCamera>,
-    pub lidars: Vec<SimLidar>,
-    pub start_s: f64,
-    pub end_s: f64,
-}
-
-/// Build the scene, motion and rig for `cfg` (no files written).
-pub fn build_world(cfg: &SimConfig) -> World {
-    let [w, h] = cfg.image_size_px;
-    match cfg.scene {
-        SceneKind::Corridor => {
-            let ccfg = cfg.corridor_config();
-            let mut motion = Motion::mms_car(cfg.start_time_s, -0.5 * ccfg.lane_width_m);
-            motion.start_m.x = 5.0;
-            let (cameras, lidars) = mms_rig(w, h, cfg.two_lidars);
-            let duration = ((cfg.length_m - 15.0) / motion.speed_mps).max(1.0);
-            World {
-                scene: build_corridor(&ccfg),
-                motion,
-                cameras,
-                lidars,
-                start_s: cfg.start_time_s,
-                end_s: cfg.start_time_s + duration,
-            }
-        }
-        SceneKind::Plots => {
-            let pcfg = cfg.plots_config();
-            let y_mid = 0.5 * (f64::from(pcfg.ranges) * (pcfg.plot_size_m[1] + pcfg.alley_m) - pcfg.alley_m);
-            let motion = match cfg.plots_platform {
-                PlotsPlatform::Uav => Motion::uav(cfg.start_time_s, y_mid, 20.0),
-                // Along the first alley between plot ranges.
-                PlotsPlatform::Tractor => Motion::tractor(cfg.start_time_s, pcfg.plot_size_m[1] + 0.5 * pcfg.alley_m),
-            };
-            let (cameras, lidars) = nadir_rig(w, h);
-            let duration = ((cfg.length_m + 5.0) / motion.speed_mps).max(1.0);
-            World {
-                scene: build_plots(&pcfg),
-                motion,
-                cameras,
-                lidars,
-                start_s: cfg.start_time_s,
-                end_s: cfg.start_time_s + duration,
-            }
-        }
-    }
 }
 
 fn create_dir(dir: &Path) -> Result<()> {
@@ -303,13 +249,4 @@ fn write_lidars(
         lidar_files.push(path);
     }
     Ok((points, lidar_files, kitti_scans))
-}
-
-/// Unused-mounting guard: the delivered calibration of camera `index` with the configured error.
-pub fn delivered_camera_mounting(cfg: &SimConfig, index: usize, truth: &Mounting) -> Mounting {
-    let mut m = *truth;
-    if index == 0 {
-        m.boresight_rad.z += cfg.camera_boresight_error_deg.to_radians();
-    }
-    m
 }

@@ -12,9 +12,12 @@ pub mod outputs;
 pub mod platform;
 pub mod plots;
 pub mod primitives;
+pub mod registration_truth;
 pub mod rig;
 pub mod scene;
 pub mod truth;
+pub mod world;
 
 pub use config::{PlotsPlatform, SceneKind, SimConfig};
-pub use generate::{build_world, generate, SimSummary, World};
+pub use generate::{generate, SimSummary};
+pub use world::{build_world, World};

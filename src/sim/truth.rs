@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use super::config::{SceneKind, SimConfig};
-use super::generate::{delivered_camera_mounting, World};
 use super::outputs::write_json;
 use super::plots::plot_boundaries;
+use super::world::{delivered_camera_mounting, World};
 use crate::camera::{Camera, CameraModel};
 use crate::geometry::Mounting;
 use crate::project::{

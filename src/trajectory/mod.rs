@@ -7,10 +7,8 @@ pub mod gps_time;
 mod interpolate;
 pub mod kitti;
 pub mod sbet;
-mod summary;
 pub(crate) mod text;
 pub mod tum;
 
 pub use format::{detect_trajectory_format, read_trajectory, ReadOptions, TrajectoryFormat};
 pub use interpolate::{Trajectory, TIME_TOLERANCE_S};
-pub use summary::summarize;

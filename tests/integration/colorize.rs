@@ -5,11 +5,11 @@ use georay::fusion::colorize::{colorize_file, ColorizeOptions, ColorizeSummary, 
 use georay::fusion::colorize_blend::{ColorPolicy, UNCOLOURED_IMAGE_ID};
 use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
+use georay::gpu::ResolvedBackend;
 use georay::io::{read_point_cloud, ExtraValues, PointChunk};
 use georay::project::Project;
 use georay::sim::primitives::Ray;
 use georay::sim::{build_world, generate, SimConfig, World};
-use georay::Backend;
 
 /// A point has its true colour when every channel is within this of the truth (8-bit units):
 /// bilinear sampling blurs the 0.3-0.5 speckle of the materials across pixel footprints.
@@ -106,7 +106,15 @@ fn corridor() -> Fixture {
 fn run(fx: &Fixture, options: &ColorizeOptions, name: &str) -> (ColorizeSummary, PointChunk) {
     let project = Project::load(&fx.root.join("project.toml")).unwrap();
     let out = fx.root.join(name);
-    let summary = colorize_file(&project, &fx.root.join("lidar/vlp16.laz"), &out, options, &mut |_, _| {}).unwrap();
+    let summary = colorize_file(
+        &project,
+        &fx.root.join("lidar/vlp16.laz"),
+        &out,
+        options,
+        ResolvedBackend::cpu(),
+        &mut |_, _| {},
+    )
+    .unwrap();
     (summary, read_point_cloud(&out).unwrap())
 }
 
@@ -121,7 +129,7 @@ fn score(fx: &Fixture, out: &PointChunk, window_s: f64) -> Accuracy {
 #[test]
 fn colorize_depth_test_stops_painting_through_vs_naive() {
     let fx = corridor();
-    let base = ColorizeOptions { backend: Backend::Cpu, chunk_points: 200_000, ..ColorizeOptions::default() };
+    let base = ColorizeOptions { chunk_points: 200_000, ..ColorizeOptions::default() };
     let naive_options = ColorizeOptions { depth_test: false, ..base.clone() };
     let (with_summary, with_depth) = run(&fx, &base, "with_depth.laz");
     let (_, naive) = run(&fx, &naive_options, "naive.laz");
@@ -154,11 +162,8 @@ fn colorize_depth_test_stops_painting_through_vs_naive() {
 #[test]
 fn colorize_uncoloured_points_keep_the_documented_state() {
     let fx = corridor();
-    let (summary, out) = run(
-        &fx,
-        &ColorizeOptions { backend: Backend::Cpu, policy: ColorPolicy::Weighted, ..ColorizeOptions::default() },
-        "w.las",
-    );
+    let (summary, out) =
+        run(&fx, &ColorizeOptions { policy: ColorPolicy::Weighted, ..ColorizeOptions::default() }, "w.las");
     let ids = u32_field(&out, IMAGE_ID_FIELD);
     let views = match &out.extra_field(VIEW_COUNT_FIELD).unwrap().values {
         ExtraValues::U16(v) => v.clone(),

@@ -8,10 +8,10 @@ use georay::fusion::colorize::{colorize_file, ColorizeOptions, IMAGE_ID_FIELD};
 use georay::fusion::colorize_blend::UNCOLOURED_IMAGE_ID;
 use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
+use georay::gpu::ResolvedBackend;
 use georay::io::{read_point_cloud, ExtraValues, PointChunk};
 use georay::project::Project;
 use georay::sim::{generate, SimConfig};
-use georay::Backend;
 
 const EXPOSURE_SIGMA: f64 = 0.3;
 /// Images with fewer bright, coloured points than this are left out of the per-image statistics.
@@ -79,8 +79,16 @@ fn exposure_gains_show_as_seams_and_normalisation_shrinks_them() {
     };
     let truth = read_point_cloud(&root.join("ground_truth/vlp16_truth.laz")).unwrap();
     let run = |normalize_exposure: bool, name: &str| {
-        let options = ColorizeOptions { backend: Backend::Cpu, normalize_exposure, ..ColorizeOptions::default() };
-        colorize_file(&project, &root.join("lidar/vlp16.laz"), &root.join(name), &options, &mut |_, _| {}).unwrap();
+        let options = ColorizeOptions { normalize_exposure, ..ColorizeOptions::default() };
+        colorize_file(
+            &project,
+            &root.join("lidar/vlp16.laz"),
+            &root.join(name),
+            &options,
+            ResolvedBackend::cpu(),
+            &mut |_, _| {},
+        )
+        .unwrap();
         log_gain_per_image(&read_point_cloud(&root.join(name)).unwrap(), &truth)
     };
 

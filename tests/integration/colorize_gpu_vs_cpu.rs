@@ -4,10 +4,10 @@
 
 use georay::fusion::colorize::{colorize_file, ColorizeOptions, ColorizeSummary, IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
 use georay::fusion::colorize_blend::ColorPolicy;
+use georay::gpu::{GpuContext, ResolvedBackend};
 use georay::io::{read_point_cloud, ExtraValues, PointChunk};
 use georay::project::Project;
 use georay::sim::{generate, SimConfig};
-use georay::Backend;
 
 /// GPU and CPU `project_points` agree within this (project_points_backends' bound), pixels.
 const PROJECTION_TOL_PX: f64 = 5e-3;
@@ -43,17 +43,17 @@ fn mask_first_camera(root: &std::path::Path) {
     project.save(&project_path).unwrap();
 }
 
-fn run(root: &std::path::Path, backend: Backend, name: &str) -> (ColorizeSummary, PointChunk) {
+fn run(root: &std::path::Path, backend: ResolvedBackend, name: &str) -> (ColorizeSummary, PointChunk) {
     let project = Project::load(&root.join("project.toml")).unwrap();
     let options = ColorizeOptions {
-        backend,
         policy: ColorPolicy::Weighted,
         chunk_points: 150_000,
         normalize_exposure: true,
         ..ColorizeOptions::default()
     };
     let out = root.join(name);
-    let summary = colorize_file(&project, &root.join("lidar/vlp16.laz"), &out, &options, &mut |_, _| {}).unwrap();
+    let summary =
+        colorize_file(&project, &root.join("lidar/vlp16.laz"), &out, &options, backend, &mut |_, _| {}).unwrap();
     (summary, read_point_cloud(&out).unwrap())
 }
 
@@ -63,8 +63,9 @@ fn colorize_gpu_backend_matches_cpu_backend_on_corridor() {
     let cfg = SimConfig { length_m: 40.0, kitti_sequence: false, ..SimConfig::default() };
     generate(&cfg, dir.path(), &mut |_| {}).unwrap();
     mask_first_camera(dir.path());
-    let (cpu_summary, on_cpu) = run(dir.path(), Backend::Cpu, "cpu.laz");
-    let (gpu_summary, on_gpu) = run(dir.path(), Backend::Gpu, "gpu.laz");
+    let ctx = GpuContext::new().expect("tests need a wgpu adapter (lavapipe in CI)");
+    let (cpu_summary, on_cpu) = run(dir.path(), ResolvedBackend::cpu(), "cpu.laz");
+    let (gpu_summary, on_gpu) = run(dir.path(), ResolvedBackend::gpu(&ctx), "gpu.laz");
     assert_eq!((cpu_summary.backend.as_str(), gpu_summary.backend.as_str()), ("cpu", "gpu"));
     assert_eq!(on_cpu.len(), on_gpu.len());
     let (cpu_ids, cpu_views) = ids_and_views(&on_cpu);

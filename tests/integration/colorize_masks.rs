@@ -81,7 +81,7 @@ fn colorize_cli_mask_blanks_bottom_half() {
 
 #[test]
 fn colorize_mask_is_nonzero_at_file_bit_depth_and_false_outside() {
-    use georay::fusion::colorize_images::read_mask;
+    use georay::fusion::camera_mask::read_mask;
     let dir = tempfile::tempdir().unwrap();
     let camera = Camera::pinhole(4, 2, Intrinsics { fx: 4.0, fy: 4.0, cx: 2.0, cy: 1.0 }, BrownConrady::default());
     // 16-bit mask: value 1 is non-zero (usable) although it rounds to 0 in 8 bits; last column 0.

@@ -1,21 +1,41 @@
 //! The README's main command: `georay demo` builds its dataset, projects LiDAR into an image on
-//! the requested backend and indexes what it wrote.
+//! the requested backend and indexes what it wrote, with at most one wgpu device for the whole run.
 
 use std::process::Command;
+
+/// `georay demo --backend BACKEND --json --out DIR/demo`: the printed index.
+fn demo(backend: &str, dir: &std::path::Path) -> serde_json::Value {
+    let run = Command::new(env!("CARGO_BIN_EXE_georay"))
+        .args(["demo", "--backend", backend, "--json", "--out"])
+        .arg(dir.join("demo"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "demo --backend {backend} failed: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let index: serde_json::Value = serde_json::from_slice(&run.stdout).expect("--json prints the index");
+    // Compute, the renderer and every step share the process's one device.
+    let devices = index["devices_created"].as_u64().unwrap();
+    assert!(devices <= 1, "--backend {backend}: {devices} wgpu devices in one run: {index}");
+    index
+}
+
+#[test]
+fn demo_auto_backend_creates_one_device_and_draws_the_coloured_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let index = demo("auto", dir.path());
+    // Under auto the renderer draws with the device resolve opened, even where compute is the CPU twin.
+    let view = &index["colorize"]["view"];
+    assert!(view["png"].as_str().is_some(), "auto draws the coloured view: {index}");
+    let backend = index["backend"].as_str().unwrap();
+    assert!(backend == "cpu" || backend.starts_with("gpu"), "{index}");
+}
 
 #[test]
 fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
-    let run = Command::new(env!("CARGO_BIN_EXE_georay"))
-        .args(["demo", "--backend", "gpu", "--json", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "demo failed: {stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let index: serde_json::Value = serde_json::from_slice(&run.stdout).expect("--json prints the index");
+    let index = demo("gpu", dir.path());
     assert!(index["backend"].as_str().unwrap().starts_with("gpu"), "{index}");
     assert!(index["lidar_points"].as_u64().unwrap() > 1_000_000, "{index}");
     assert!(index["images"].as_u64().unwrap() >= 30, "3 cameras at 1 Hz over ~10 s: {index}");

@@ -201,7 +201,7 @@ fn kitti_object_calib_matches_the_file() {
         let ours = project_with(&k_mat, calib.camera_i_from_velodyne(2).transform_point3(x));
         assert!((kitti - ours).length() < 1e-9, "{kitti} vs {ours}");
     }
-    let summary = georay::trajectory::summarize(&dir.join("calib/000000.txt")).unwrap();
+    let summary = georay::inspect::summarize_trajectory(&dir.join("calib/000000.txt")).unwrap();
     assert_eq!(summary.format, "KITTI calibration");
 }
 

@@ -219,16 +219,16 @@ fn summarize_reports_counts_span_and_length() {
     let Some(dir) = shared_data("evo_test_trajectories") else {
         return;
     };
-    let s = georay::trajectory::summarize(&dir.join("KITTI_00_gt.txt")).unwrap();
+    let s = georay::inspect::summarize_trajectory(&dir.join("KITTI_00_gt.txt")).unwrap();
     assert_eq!(s.facts["poses"], 4541);
     assert!((s.facts["time_end_s"].as_f64().unwrap() - 470.5816).abs() < 1e-9, "times file found beside it");
     let length = s.facts["path_length_m"].as_f64().unwrap();
     assert!((3700.0..3800.0).contains(&length), "KITTI 00 is about 3.7 km: {length}");
-    let s = georay::trajectory::summarize(&dir.join("V102_groundtruth.csv")).unwrap();
+    let s = georay::inspect::summarize_trajectory(&dir.join("V102_groundtruth.csv")).unwrap();
     assert_eq!((s.format.as_str(), s.facts["poses"].as_u64()), ("EuRoC ground-truth CSV", Some(16702)));
     assert!((s.facts["rate_hz_median"].as_f64().unwrap() - 200.0).abs() < 0.1);
     if let Some(sbet_dir) = shared_data("pdal_las_sbet_samples") {
-        let s = georay::trajectory::summarize(&sbet_dir.join("sbet/2-points.sbet")).unwrap();
+        let s = georay::inspect::summarize_trajectory(&sbet_dir.join("sbet/2-points.sbet")).unwrap();
         assert_eq!((s.format.as_str(), s.facts["poses"].as_u64()), ("Applanix SBET", Some(2)));
     }
 }

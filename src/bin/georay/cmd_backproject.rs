@@ -5,11 +5,11 @@ use std::path::PathBuf;
 use anyhow::Context;
 use glam::DVec3;
 
-use georay::fusion::backproject::{backproject_in, write_snapshot, BackprojectOptions};
+use georay::fusion::backproject::{backproject_in, BackprojectOptions};
 use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
 use georay::project::Project;
-use georay::report::snapshots::{write_backprojection_snapshots, BackprojectionSnapshots};
+use georay::report::snapshots::{write_backprojection_snapshots, write_marked_snapshot, BackprojectionSnapshots};
 
 /// Arguments of `georay backproject`.
 #[derive(clap::Args)]
@@ -58,7 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (Some(out), Some(hit)) if out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) => {
             let camera = catalog.camera_of(hit.image_index).context("hit names no camera")?;
             let image_path = camera.images_dir.join(&hit.image);
-            write_snapshot(&image_path, hit.pixel, out)
+            write_marked_snapshot(&image_path, hit.pixel, out)
                 .with_context(|| format!("cannot write snapshot of {}", image_path.display()))?;
         }
         (Some(dir), Some(_)) => {

@@ -45,7 +45,7 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
     let project = Project::load(&args.project)?;
     let input = match &args.input {
         Some(p) => p.clone(),
@@ -58,7 +58,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let options = ColorizeOptions {
         policy: args.policy,
-        backend: args.backend,
         chunk_points: args.chunk_points,
         time_window_s: args.time_window_s,
         splat_radius_px: args.splat_radius_px,
@@ -66,8 +65,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         normalize_exposure: args.normalize_exposure,
         ..ColorizeOptions::default()
     };
+    let backend = device.resolve(args.backend)?;
     let bar = crate::progress::bar(!args.json);
-    let summary = colorize_file(&project, &input, &args.out, &options, &mut |done, total| {
+    let summary = colorize_file(&project, &input, &args.out, &options, backend, &mut |done, total| {
         bar.set_length(total);
         bar.set_position(done);
     })?;

@@ -10,6 +10,7 @@ use georay::Backend;
 use serde::Serialize;
 
 use crate::demo_steps::{self, ColorizeStep, IcpStep, OverlayStep, QcStep};
+use crate::device::Device;
 
 /// Arguments of `georay demo`.
 #[derive(clap::Args)]
@@ -37,25 +38,27 @@ struct DemoIndex {
     registration: IcpStep,
     calibration_qc: QcStep,
     colorize: ColorizeStep,
+    /// wgpu devices this process created (at most one: every step shares it).
+    devices_created: usize,
     total_s: f64,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
     let start = Instant::now();
     let bar = crate::progress::spinner(!args.json);
     let dataset = args.out.join("dataset");
     let summary = generate(&SimConfig::default(), &dataset, &mut |m| bar.set_message(format!("simulating: {m}")))?;
     let simulation_s = start.elapsed().as_secs_f64();
-    let gpu = GpuContext::resolve(args.backend)?;
-    let backend = gpu.as_ref().map_or("cpu".to_string(), |g| format!("gpu ({})", g.adapter.name));
+    let resolved = device.resolve(args.backend)?;
+    let backend = resolved.describe();
     bar.set_message("projecting LiDAR points into an image");
-    let overlay = demo_steps::overlay(&summary.project, &args.out, gpu.as_ref())?;
+    let overlay = demo_steps::overlay(&summary.project, &args.out, resolved.kernel_device())?;
     bar.set_message("registering two consecutive scans (multi-scale ICP)");
-    let registration = demo_steps::icp(&dataset, gpu.as_ref())?;
+    let registration = demo_steps::icp(&dataset, resolved.kernel_device())?;
     bar.set_message("calibration QC against the simulator's truth");
     let calibration_qc = demo_steps::qc(&summary.project, &args.out)?;
     bar.set_message("colourising the LiDAR from the images (occlusion-tested)");
-    let colorize = demo_steps::colorize(&summary.project, &args.out, args.backend)?;
+    let colorize = demo_steps::colorize(&summary.project, &args.out, resolved, device)?;
     bar.finish_and_clear();
     let index = DemoIndex {
         dataset,
@@ -68,6 +71,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         registration,
         calibration_qc,
         colorize,
+        devices_created: GpuContext::devices_created(),
         total_s: start.elapsed().as_secs_f64(),
     };
     let index_path = args.out.join("index.json");

@@ -1,6 +1,6 @@
 //! `georay gpu-info`: the adapter, its limits and the backend `auto` resolves to.
 
-use georay::gpu::GpuContext;
+use crate::device::Device;
 
 /// Arguments of `georay gpu-info`.
 #[derive(clap::Args)]
@@ -10,8 +10,8 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let ctx = GpuContext::new()?;
+pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
+    let ctx = device.get()?;
     let auto = if ctx.is_cpu_adapter { "cpu (the only adapter is a CPU device)" } else { "gpu" };
     if args.json {
         let v = serde_json::json!({ "adapter": ctx.adapter, "auto_backend": if ctx.is_cpu_adapter { "cpu" } else { "gpu" } });

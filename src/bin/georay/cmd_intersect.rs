@@ -6,15 +6,11 @@ use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::intersect::{intersect, IntersectOptions, Observation};
 use georay::fusion::sensors::project_trajectory;
 use georay::project::Project;
-use georay::report::snapshots::{read_points_near, render_solution_view, write_intersection_snapshots, RaySnapshot};
+use georay::report::snapshots::{write_intersection_snapshots, RaySnapshot};
+use georay::report::solution_view::write_solution_view;
 use georay::Backend;
 
-/// LiDAR points within this distance of the solution go into the 3D view, metres.
-const VIEW_RADIUS_M: f64 = 30.0;
-/// The 3D view's eye sits this far behind the solution (and 0.6 times that above), metres.
-const VIEW_DISTANCE_M: f32 = 18.0;
-/// The 3D view's size, pixels.
-const VIEW_SIZE_PX: [u32; 2] = [1280, 720];
+use crate::device::Device;
 
 /// Arguments of `georay intersect`.
 #[derive(clap::Args)]
@@ -53,6 +49,7 @@ struct Snapshots {
 
 fn write_snapshots(
     args: &Args,
+    device: &Device,
     dir: &std::path::Path,
     project: &Project,
     catalog: &ImageCatalog,
@@ -63,48 +60,24 @@ fn write_snapshots(
         Snapshots { images, view_3d: None, view_3d_skipped: None, view_3d_solution_px: None, view_3d_label_box: None };
     let context = match args.backend {
         Backend::Cpu => Err("--backend cpu: the 3D view needs a GPU".to_string()),
-        Backend::Gpu => Ok(georay::gpu::GpuContext::new()?),
-        Backend::Auto => georay::gpu::GpuContext::new().map_err(|e| format!("no GPU for the 3D view: {e}")),
+        Backend::Gpu => Ok(device.get()?),
+        Backend::Auto => device.get().map_err(|e| format!("no GPU for the 3D view: {e}")),
     };
     let lidar = project.lidars.first().and_then(|l| l.paths.first());
     match (context, lidar) {
         (Err(why), _) => out.view_3d_skipped = Some(why),
         (Ok(_), None) => out.view_3d_skipped = Some("the project has no LiDAR file".into()),
         (Ok(ctx), Some(path)) => {
-            let solution = result.point_in_world;
-            let points = read_points_near(path, solution, VIEW_RADIUS_M)?;
-            let centres: Vec<glam::DVec3> = result
-                .rays
-                .iter()
-                .filter_map(|r| catalog.find(&r.camera, &r.image))
-                .map(|i| catalog.images[i].center_in_world)
-                .collect();
-            let mean = centres.iter().copied().sum::<glam::DVec3>() / centres.len().max(1) as f64;
-            let toward = (solution - mean).as_vec3();
-            let label = format!("solution ({:.2}, {:.2}, {:.2})", solution.x, solution.y, solution.z);
-            let renderer = georay_render::PointCloudRenderer::new(&ctx.device);
-            let view = render_solution_view(
-                &renderer,
-                &ctx.device,
-                &ctx.queue,
-                &points,
-                toward,
-                VIEW_DISTANCE_M,
-                VIEW_SIZE_PX,
-                &label,
-            )?;
-            let png = dir.join("solution_3d.png");
-            georay::report::snapshots::save_png(&png, &view.image)?;
-            out.view_3d = Some(png);
-            out.view_3d_solution_px = view.solution_px.map(|p| p.to_array());
-            out.view_3d_label_box =
-                Some([view.label.x, view.label.y, view.label.width as i32, view.label.height as i32]);
+            let view = write_solution_view(ctx, path, catalog, result, &dir.join("solution_3d.png"))?;
+            out.view_3d = Some(view.png);
+            out.view_3d_solution_px = view.solution_px;
+            out.view_3d_label_box = Some(view.label_box);
         }
     }
     Ok(out)
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
     let observations = args.observations.iter().map(|o| Observation::parse(o)).collect::<Result<Vec<_>, _>>()?;
     let project = Project::load(&args.project)?;
     let trajectory = project_trajectory(&project)?;
@@ -112,7 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = IntersectOptions { pixel_sigma_px: args.pixel_sigma_px, ..Default::default() };
     let result = intersect(&catalog, &observations, &options)?;
     let snapshots = match &args.snapshot {
-        Some(dir) => Some(write_snapshots(&args, dir, &project, &catalog, &result)?),
+        Some(dir) => Some(write_snapshots(&args, device, dir, &project, &catalog, &result)?),
         None => None,
     };
     if args.json {

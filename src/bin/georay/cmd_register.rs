@@ -56,7 +56,7 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
     let read =
         |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
     // Both files at once (this also starts rayon's workers before the registration is timed).
@@ -90,10 +90,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .then_some(OutlierConfig { std_ratio: args.outlier_std, ..OutlierConfig::default() }),
         ..MultiScaleConfig::default()
     };
-    let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
+    let gpu = device.resolve(args.backend)?.kernel_device();
     let start = std::time::Instant::now();
     let TimedRegistration { result, timings } =
-        register_timed(source, &target, init, &config, gpu.as_ref()).context("registration failed")?;
+        register_timed(source, &target, init, &config, gpu).context("registration failed")?;
     let elapsed_s = start.elapsed().as_secs_f64();
     let source_points = source.len();
     if let Some(out) = &args.aligned_out {

@@ -8,12 +8,17 @@ use anyhow::Context;
 use georay::fusion::projection::project_world_points;
 use georay::fusion::qc::{sim_calibration_qc, QcOptions};
 use georay::fusion::sensors::{camera_from_spec, image_camera_from_world, project_trajectory};
-use georay::gpu::GpuContext;
-use georay::io::{open_point_cloud, read_kitti_bin, write_atomically};
+use georay::gpu::{GpuContext, ResolvedBackend};
+use georay::io::{read_kitti_bin, read_positions_near_time};
 use georay::kernels::project_points::ProjectPointsPipeline;
 use georay::project::Project;
 use georay::registration::{register_on, MultiScaleConfig};
+use georay::report::depth_overlay::draw_depth_dots;
+use georay::report::draw::{load_image, save_png};
+use georay::sim::registration_truth::{kitti_scan_pair, score_registration};
 use serde::Serialize;
+
+use crate::device::Device;
 
 /// Seconds of LiDAR data either side of the image time drawn in the overlay (the whole drive
 /// would bury the picture under points the camera cannot see).
@@ -21,6 +26,8 @@ const OVERLAY_WINDOW_S: f64 = 1.0;
 
 /// Scans of the KITTI-format sequence registered by the ICP step (10 Hz: 0.1 s apart).
 const ICP_SCANS: (usize, usize) = (40, 41);
+/// The simulated LiDAR whose KITTI-format sequence the ICP step reads.
+const ICP_LIDAR: &str = "vlp16";
 
 #[derive(Serialize)]
 pub struct OverlayStep {
@@ -41,26 +48,16 @@ pub fn overlay(project_path: &Path, out: &Path, gpu: Option<&GpuContext>) -> any
     let image_time = times.get(times.len() / 2).context("camera has no images")?;
     let camera_from_world = image_camera_from_world(&trajectory, cam_spec, image_time.time_s)?;
     let lidar = project.lidars.first().context("project has no LiDAR")?;
-    let mut points = Vec::new();
-    for path in &lidar.paths {
-        let mut reader = open_point_cloud(path)?;
-        while let Some(chunk) = reader.next_chunk(1 << 20)? {
-            let times = chunk.gps_time_s.as_deref().context("LiDAR file has no GPS time")?;
-            let near = |t: f64| (t - image_time.time_s).abs() <= OVERLAY_WINDOW_S;
-            points.extend(chunk.positions_m.iter().zip(times).filter(|(_, t)| near(**t)).map(|(p, _)| *p));
-        }
-    }
+    let points = read_positions_near_time(&lidar.paths, image_time.time_s, OVERLAY_WINDOW_S)?;
     let t0 = Instant::now();
     let pipeline = gpu.map(ProjectPointsPipeline::new).transpose()?;
     let projected = project_world_points(gpu.zip(pipeline.as_ref()), &camera, &camera_from_world, &points)?;
     let projection_s = t0.elapsed().as_secs_f64();
     let image_path = cam_spec.images.join(&image_time.image);
-    let mut img = image::open(&image_path).with_context(|| format!("cannot read {}", image_path.display()))?.to_rgb8();
-    let points_drawn = georay::report::overlay::draw_depth_dots(&mut img, &projected, 2.0, 50.0, 2);
+    let mut img = load_image(&image_path, 1.0)?;
+    let points_drawn = draw_depth_dots(&mut img, &projected, 2.0, 50.0, 2);
     let png = out.join(format!("overlay_{}_{}", cam_spec.name, image_time.image));
-    write_atomically(&png, |f| {
-        img.write_to(f, image::ImageFormat::Png).map_err(|e| georay::Error::io(&png, std::io::Error::other(e)))
-    })?;
+    save_png(&png, &img)?;
     Ok(OverlayStep { png, image: format!("{}/{}", cam_spec.name, image_time.image), points_drawn, projection_s })
 }
 
@@ -79,13 +76,10 @@ pub struct IcpStep {
 /// Register two consecutive scans of the simulated KITTI sequence (sensor frame, motion
 /// distorted as real scans are) and compare with the true relative pose of their start times.
 pub fn icp(dataset: &Path, gpu: Option<&GpuContext>) -> anyhow::Result<IcpStep> {
-    let seq = dataset.join("kitti/vlp16");
-    let poses = georay::trajectory::kitti::read_kitti(&seq.join("poses.txt"), None)?;
     let (t, s) = ICP_SCANS;
-    anyhow::ensure!(poses.len() > s, "sequence has only {} scans", poses.len());
-    let scan = |i: usize| seq.join("velodyne").join(format!("{i:06}.bin"));
-    let (target, _) = read_kitti_bin(&scan(t))?;
-    let (source, _) = read_kitti_bin(&scan(s))?;
+    let pair = kitti_scan_pair(dataset, ICP_LIDAR, t, s)?;
+    let (target, _) = read_kitti_bin(&pair.target_scan)?;
+    let (source, _) = read_kitti_bin(&pair.source_scan)?;
     let t0 = Instant::now();
     let result = register_on(
         &source.positions_m,
@@ -95,14 +89,13 @@ pub fn icp(dataset: &Path, gpu: Option<&GpuContext>) -> anyhow::Result<IcpStep> 
         gpu,
     )?;
     let registration_s = t0.elapsed().as_secs_f64();
-    let truth = poses.poses()[t].inverse() * poses.poses()[s];
-    let delta = truth.inverse() * result.target_from_source;
+    let score = score_registration(&pair.true_target_from_source, &result.target_from_source);
     Ok(IcpStep {
-        source_scan: scan(s),
-        target_scan: scan(t),
-        error_m: delta.translation.length(),
-        error_deg: delta.rotation.to_axis_angle().1.abs().to_degrees(),
-        true_step_m: truth.translation.length(),
+        source_scan: pair.source_scan,
+        target_scan: pair.target_scan,
+        error_m: score.error_m,
+        error_deg: score.error_deg,
+        true_step_m: score.true_step_m,
         fitness: result.fitness,
         converged: result.converged,
         registration_s,
@@ -143,18 +136,23 @@ pub struct ColorizeStep {
 }
 
 /// Colour the corridor's LiDAR from its images, with the depth-map occlusion test.
-pub fn colorize(project_path: &Path, out: &Path, backend: georay::Backend) -> anyhow::Result<ColorizeStep> {
+pub fn colorize(
+    project_path: &Path,
+    out: &Path,
+    backend: ResolvedBackend,
+    device: &Device,
+) -> anyhow::Result<ColorizeStep> {
     use georay::fusion::colorize::{colorize_file, ColorizeOptions};
     let project = Project::load(project_path)?;
     let input = project.lidars.first().and_then(|l| l.paths.first()).cloned().context("project has no LiDAR file")?;
     let output = out.join("vlp16_coloured.laz");
-    let options = ColorizeOptions { backend, ..ColorizeOptions::default() };
-    let summary = colorize_file(&project, &input, &output, &options, &mut |_, _| {})?;
-    // The renderer needs a device even where colorize itself ran on the CPU twin.
-    let (view, view_skipped) = match georay::gpu::GpuContext::new() {
+    let summary = colorize_file(&project, &input, &output, &ColorizeOptions::default(), backend, &mut |_, _| {})?;
+    // The renderer needs a device even where colorize itself ran on the CPU twin: the process's
+    // one (opened now when compute did not need it, as under --backend cpu).
+    let (view, view_skipped) = match backend.device().map_or_else(|| device.get(), Ok) {
         Ok(ctx) => {
             let png = out.join("coloured_corridor.png");
-            (Some(georay::report::colour_view::render_coloured_view(&ctx, &output, &png, [1600, 900], 2)?), None)
+            (Some(georay::report::colour_view::render_coloured_view(ctx, &output, &png, [1600, 900], 2)?), None)
         }
         Err(e) => (None, Some(e.to_string())),
     };

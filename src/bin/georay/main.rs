@@ -10,6 +10,7 @@ mod cmd_qc;
 mod cmd_register;
 mod cmd_sim;
 mod demo_steps;
+mod device;
 mod progress;
 
 use std::process::ExitCode;
@@ -74,15 +75,17 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
+    // The process's one device, opened by the first command step that needs it.
+    let device = device::Device::default();
     let result = match cli.command {
-        Command::Demo(args) => cmd_demo::run(args),
-        Command::Colorize(args) => cmd_colorize::run(args),
+        Command::Demo(args) => cmd_demo::run(args, &device),
+        Command::Colorize(args) => cmd_colorize::run(args, &device),
         Command::Sim(args) => cmd_sim::run(args),
         Command::Inspect(args) => cmd_inspect::run(args),
-        Command::GpuInfo(args) => cmd_gpu_info::run(args),
-        Command::Register(args) => cmd_register::run(args),
+        Command::GpuInfo(args) => cmd_gpu_info::run(args, &device),
+        Command::Register(args) => cmd_register::run(args, &device),
         Command::Backproject(args) => cmd_backproject::run(args),
-        Command::Intersect(args) => cmd_intersect::run(args),
+        Command::Intersect(args) => cmd_intersect::run(args, &device),
         Command::Qc(args) => cmd_qc::run(args),
     };
     match result {

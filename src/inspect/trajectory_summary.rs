@@ -6,15 +6,15 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 
-use super::sbet::{read_sbet, sbet_to_trajectory, SbetOptions};
-use super::{detect_trajectory_format, read_trajectory, ReadOptions, Trajectory, TrajectoryFormat};
-use crate::inspect::Summary;
+use super::summary::Summary;
 use crate::project::{KittiCalib, Project};
+use crate::trajectory::sbet::{read_sbet, sbet_to_trajectory, SbetOptions, SbetRecord};
+use crate::trajectory::{detect_trajectory_format, read_trajectory, ReadOptions, Trajectory, TrajectoryFormat};
 use crate::{Error, Result};
 
 /// Summarise a trajectory (SBET, TUM, KITTI, EuRoC, CSV), a KITTI calib file or a project TOML,
 /// detected from the extension and content. Other files are [`Error::Unsupported`].
-pub fn summarize(path: &Path) -> Result<Summary> {
+pub fn summarize_trajectory(path: &Path) -> Result<Summary> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     if ext == "toml" {
         return summarize_project(path);
@@ -31,7 +31,7 @@ pub fn summarize(path: &Path) -> Result<Summary> {
         TrajectoryFormat::Sbet => {
             let records = read_sbet(path)?;
             let trajectory = sbet_to_trajectory(path, &records, &SbetOptions::default())?;
-            let deg = |f: fn(&super::sbet::SbetRecord) -> f64| {
+            let deg = |f: fn(&SbetRecord) -> f64| {
                 let v: Vec<f64> = records.iter().map(f).collect();
                 json!([
                     v.iter().copied().fold(f64::INFINITY, f64::min),

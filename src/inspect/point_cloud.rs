@@ -1,64 +1,17 @@
-//! `georay inspect`: a readable (and JSON) summary of any supported file.
+//! `inspect` of point clouds: counts, bounds, fields, GPS time span, LAS header facts and record checks.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::DVec3;
-use serde::Serialize;
 use serde_json::{json, Value};
 
+use super::summary::Summary;
 use crate::io::{self, GpsTimeType, LasInfo, PointReader, DEFAULT_CHUNK_POINTS};
-use crate::{Error, Result};
-
-/// Summary of one file: its format and an ordered list of named facts (counts, bounds, fields,
-/// time span, CRS/VLRs where present).
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct Summary {
-    /// The file summarised.
-    pub path: PathBuf,
-    /// Format name, e.g. "LAS 1.4 (point format 6)".
-    pub format: String,
-    /// Facts by name; values are JSON so counts stay numbers and bounds stay arrays.
-    pub facts: BTreeMap<String, serde_json::Value>,
-}
+use crate::Result;
 
 /// Seconds in a GPS week: week-seconds times are below it.
 const GPS_WEEK_S: f64 = 604_800.0;
-
-impl Summary {
-    /// A readable listing: path, format, then one aligned `name  value` line per fact.
-    pub fn to_text(&self) -> String {
-        let width = self.facts.keys().map(String::len).max().unwrap_or(0).max(6);
-        let mut out = format!("{:width$}  {}\n{:width$}  {}\n", "file", self.path.display(), "format", self.format);
-        for (k, v) in &self.facts {
-            let text = match v {
-                Value::String(s) => s.clone(),
-                other => other.to_string(),
-            };
-            out.push_str(&format!("{k:width$}  {text}\n"));
-        }
-        out
-    }
-}
-
-/// Summarises `path`, choosing by extension: point clouds (.las .laz .ply .pcd .bin), images
-/// (.png .jpg .jpeg), EXR rasters, and trajectory/calibration/project files (.sbet .out .txt
-/// .csv .toml, through `trajectory::summarize`).
-pub fn inspect(path: &Path) -> Result<Summary> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    match ext.as_str() {
-        "las" | "laz" | "ply" | "pcd" | "bin" => inspect_point_cloud(path),
-        "png" | "jpg" | "jpeg" => inspect_image(path),
-        "exr" => inspect_exr(path),
-        "sbet" | "out" | "txt" | "csv" | "toml" => crate::trajectory::summarize(path),
-        _ => Err(Error::Unsupported {
-            path: path.to_path_buf(),
-            message:
-                "file type for inspect (expected .las .laz .ply .pcd .bin .png .jpg .exr .sbet .out .txt .csv .toml)"
-                    .into(),
-        }),
-    }
-}
 
 fn v3(v: DVec3) -> Value {
     json!([v.x, v.y, v.z])
@@ -76,7 +29,7 @@ struct Stats {
     classes: BTreeMap<u8, u64>,
 }
 
-fn inspect_point_cloud(path: &Path) -> Result<Summary> {
+pub(super) fn inspect_point_cloud(path: &Path) -> Result<Summary> {
     let mut reader = io::open_point_cloud(path)?;
     let las = reader.las_info().cloned();
     let stats = scan(&mut reader, las.as_ref())?;
@@ -215,31 +168,10 @@ fn add_las_facts(facts: &mut BTreeMap<String, Value>, info: &LasInfo, s: &Stats)
     );
 }
 
-fn inspect_image(path: &Path) -> Result<Summary> {
-    let info = io::read_image_info(path)?;
-    let mut facts = BTreeMap::new();
-    facts.insert("width_px".into(), json!(info.width_px));
-    facts.insert("height_px".into(), json!(info.height_px));
-    facts.insert("color_type".into(), json!(info.color_type));
-    Ok(Summary { path: path.to_path_buf(), format: format!("{} image", info.format), facts })
-}
-
-fn inspect_exr(path: &Path) -> Result<Summary> {
-    let (w, h, channels) = io::read_exr_info(path)?;
-    let mut facts = BTreeMap::new();
-    facts.insert("width_px".into(), json!(w));
-    facts.insert("height_px".into(), json!(h));
-    let ch: Vec<Value> = channels
-        .iter()
-        .map(|c| json!({"name": c.name, "type": c.sample_type, "min": c.min, "max": c.max, "nan_count": c.nan_count}))
-        .collect();
-    facts.insert("channels".into(), Value::Array(ch));
-    Ok(Summary { path: path.to_path_buf(), format: "OpenEXR".into(), facts })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::inspect::inspect;
     use crate::io::{LasWriteOptions, LasWriter, PointChunk};
 
     #[test]
