@@ -77,6 +77,8 @@ where
         std::fs::rename(&temp, path).map_err(io_err(path))
     })();
     if result.is_err() {
+        // The write's own error is returned; a temporary file that cannot be removed is hidden
+        // (`.name.tmp`) and never renamed onto `path`.
         let _ = std::fs::remove_file(&temp);
     }
     result

@@ -51,6 +51,7 @@ impl Readback {
     pub(crate) fn read(self, device: &wgpu::Device) -> Result<Vec<u8>> {
         let (sender, receiver) = std::sync::mpsc::channel();
         self.buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            // The receiver is gone only when read() already returned (a poll error); nobody waits.
             let _ = sender.send(r);
         });
         device

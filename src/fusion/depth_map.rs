@@ -320,6 +320,7 @@ fn frustum_planes(camera: &Camera) -> Option<Vec<DVec3>> {
         let t = f64::from(k) / f64::from(EDGE_SAMPLES);
         let (x, y) = (-0.5 + t * w, -0.5 + t * h);
         for px in [DVec2::new(x, -0.5), DVec2::new(x, h - 0.5), DVec2::new(-0.5, y), DVec2::new(w - 0.5, y)] {
+            // A border pixel without a ray (beyond a fisheye's domain) means no angular culling.
             let ray = camera.pixel_to_ray(px).ok()?;
             if ray.z.is_nan() || ray.z <= 1e-6 {
                 return None;

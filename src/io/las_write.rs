@@ -233,6 +233,8 @@ impl LasWriter {
 impl Drop for LasWriter {
     fn drop(&mut self) {
         if let Some(mut writer) = self.writer.take() {
+            // Dropped without finish(): the output is abandoned (never renamed into place), so a
+            // failed close has nothing left to spoil; finish() is where a close error is returned.
             if writer.close().is_err() {
                 std::mem::forget(writer); // its Drop would retry close() and panic
             }

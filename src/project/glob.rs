@@ -37,18 +37,27 @@ pub fn expand(path: &Path) -> Result<Vec<PathBuf>, String> {
     }
     let dir = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
     let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok())
-        .filter(|e| e.path().is_file() && e.file_name().to_str().is_some_and(|n| matches(name, n)))
-        .map(|e| parent.join(e.file_name()))
-        .collect();
+    let mut files = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| format!("{}: unreadable directory entry: {e}", dir.display()))?;
+        // A name that is not UTF-8 cannot be spelled in the TOML pattern's terms; it matches nothing.
+        if !entry.file_name().to_str().is_some_and(|n| matches(name, n)) {
+            continue;
+        }
+        let path = parent.join(entry.file_name());
+        // Follows links: a matching entry whose target cannot be read is an error, not a skip.
+        let metadata = std::fs::metadata(entry.path()).map_err(|e| format!("{}: {e}", path.display()))?;
+        if metadata.is_file() {
+            files.push(path);
+        }
+    }
     files.sort();
     Ok(files)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::matches;
+    use super::{expand, matches};
 
     #[test]
     fn wildcards() {
@@ -57,5 +66,16 @@ mod tests {
         assert!(!matches("scan_??.bin", "scan_1.bin"));
         assert!(!matches("*.laz", "a.las"));
         assert!(matches("*", ""));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_matching_entry_that_cannot_be_read_is_reported() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("a.laz"), b"").unwrap();
+        std::os::unix::fs::symlink(dir.path().join("gone.laz"), dir.path().join("b.laz")).unwrap();
+        let e = expand(&dir.path().join("*.laz")).unwrap_err();
+        assert!(e.contains("b.laz"), "{e}");
+        assert_eq!(expand(&dir.path().join("a*.laz")).unwrap(), vec![dir.path().join("a.laz")]);
     }
 }

@@ -40,6 +40,7 @@ pub fn write_image_times(path: &Path, times: &[ImageTime]) -> Result<()> {
     use std::fmt::Write as _;
     let mut text = String::from("# image,time_s\n");
     for t in times {
+        // fmt::Write into a String cannot fail.
         let _ = writeln!(text, "{},{}", t.image, t.time_s);
     }
     crate::trajectory::text::write_atomic(path, |w| w.write_all(text.as_bytes()))

@@ -206,6 +206,7 @@ impl Project {
     /// to it. The writer does not require the referenced files to exist yet.
     pub fn save(&self, path: &Path) -> Result<()> {
         let base = path.parent().unwrap_or(Path::new(""));
+        // Where a path cannot be made absolute (no current directory) it is written as given.
         let base_abs = std::path::absolute(base).unwrap_or_else(|_| base.to_path_buf());
         let relative = |p: &Path| -> PathBuf {
             let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());

@@ -53,6 +53,7 @@ impl Checker<'_> {
         let ok = parts.len() == 3
             && parts[0].len() == 4
             && parts.iter().all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+            // A part that is not a number reads as 0, which fails the range: the whole date is reported.
             && (1..=12).contains(&parts[1].parse::<u32>().unwrap_or(0))
             && (1..=31).contains(&parts[2].parse::<u32>().unwrap_or(0));
         match ok {

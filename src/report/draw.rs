@@ -138,3 +138,33 @@ pub fn side_by_side(tiles: &[RgbaImage], gap_px: u32) -> RgbaImage {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn render_errors_keep_their_kind() {
+        let path = std::path::PathBuf::from("/no/such/dir/x.png");
+        let io = std::io::Error::new(std::io::ErrorKind::PermissionDenied, "denied");
+        let e = render_error(georay_render::Error::Io { path: path.clone(), source: io });
+        assert!(matches!(&e, Error::Io { path: p, .. } if *p == path), "{e:?}");
+        let e = render_error(georay_render::Error::Encode { path: path.clone(), format: "PNG", message: "x".into() });
+        assert!(matches!(&e, Error::Io { path: p, .. } if *p == path), "{e:?}");
+        assert!(matches!(render_error(georay_render::Error::Font("bad".into())), Error::Font(_)));
+        assert!(matches!(render_error(georay_render::Error::InvalidInput("0 px".into())), Error::InvalidInput(_)));
+        assert!(matches!(render_error(georay_render::Error::Gpu("lost".into())), Error::Gpu(_)));
+    }
+
+    #[test]
+    fn save_png_into_an_unwritable_place_is_an_io_error_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        // The "folder" is a file: writing beside it fails with the path named.
+        let blocker = dir.path().join("file");
+        std::fs::write(&blocker, b"").unwrap();
+        let png = blocker.join("x.png");
+        let e = save_png(&png, &RgbaImage::new(2, 2, [0, 0, 0, 255])).unwrap_err();
+        assert!(matches!(e, Error::Io { .. }), "{e:?}");
+        assert!(e.to_string().contains("file"), "{e}");
+    }
+}

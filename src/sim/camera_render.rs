@@ -25,6 +25,7 @@ impl PixelRays {
             .into_par_iter()
             .map(|i| {
                 let pixel = DVec2::new((i % w as usize) as f64, (i / w as usize) as f64);
+                // A pixel without a ray (outside the model's domain) stays black in every image.
                 camera.pixel_to_ray(pixel).ok()
             })
             .collect();

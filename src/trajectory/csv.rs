@@ -74,6 +74,7 @@ pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
     let mut text = format!("{CSV_HEADER}\n");
     for (t, p) in trajectory.times_s().iter().zip(trajectory.poses()) {
         let (tr, q) = (p.translation, p.rotation);
+        // fmt::Write into a String cannot fail.
         let _ = writeln!(text, "{t},{},{},{},{},{},{},{}", tr.x, tr.y, tr.z, q.w, q.x, q.y, q.z);
     }
     write_atomic(path, |out| out.write_all(text.as_bytes()))

@@ -55,6 +55,7 @@ pub fn write_euroc(path: &Path, trajectory: &Trajectory) -> Result<()> {
     for (t, p) in trajectory.times_s().iter().zip(trajectory.poses()) {
         let ns = (t.trunc() as i64) * 1_000_000_000 + (t.fract() * 1e9).round() as i64;
         let (tr, q) = (p.translation, p.rotation);
+        // fmt::Write into a String cannot fail.
         let _ = writeln!(text, "{ns},{},{},{},{},{},{},{}", tr.x, tr.y, tr.z, q.w, q.x, q.y, q.z);
     }
     write_atomic(path, |out| out.write_all(text.as_bytes()))

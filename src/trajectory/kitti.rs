@@ -73,6 +73,7 @@ fn kitti_line(text: &mut String, p: &Pose) {
     let t = p.translation;
     let r = |row: usize| (m.x_axis[row], m.y_axis[row], m.z_axis[row]);
     let ((a, b, c), (d, e, f), (g, h, i)) = (r(0), r(1), r(2));
+    // fmt::Write into a String cannot fail.
     let _ = writeln!(text, "{a} {b} {c} {} {d} {e} {f} {} {g} {h} {i} {}", t.x, t.y, t.z);
 }
 
@@ -89,6 +90,7 @@ pub fn write_kitti(path: &Path, trajectory: &Trajectory) -> Result<()> {
 pub fn write_times(path: &Path, times_s: &[f64]) -> Result<()> {
     let mut text = String::new();
     for t in times_s {
+        // fmt::Write into a String cannot fail.
         let _ = writeln!(text, "{t}");
     }
     write_atomic(path, |out| out.write_all(text.as_bytes()))

@@ -67,6 +67,7 @@ pub fn write_tum(path: &Path, trajectory: &Trajectory) -> Result<()> {
     let mut text = String::from("# timestamp tx ty tz qx qy qz qw\n");
     for (t, p) in trajectory.times_s().iter().zip(trajectory.poses()) {
         let (tr, q) = (p.translation, p.rotation);
+        // fmt::Write into a String cannot fail.
         let _ = writeln!(text, "{t} {} {} {} {} {} {} {}", tr.x, tr.y, tr.z, q.x, q.y, q.z, q.w);
     }
     write_atomic(path, |out| out.write_all(text.as_bytes()))
