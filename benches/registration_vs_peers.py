@@ -46,7 +46,7 @@ downsampled source size, georay's final-stage fraction); plus a common one compu
 (and for the references): Open3D evaluate_registration on both clouds downsampled at VOXEL, within MAX_CORR.
 
 Usage:  python3 benches/registration_vs_peers.py [--reps 5] [--voxel 0.25] [--max-corr 0.75]
-            [--georay target/release/georay] [--threads N] [--json-out FILE]
+            [--georay target/release/georay] [--georay-baseline OTHER_BINARY] [--threads N] [--json-out FILE]
 Build georay first: cargo build --release.
 """
 
@@ -224,9 +224,11 @@ def make_methods(args, o3d, sg, kiss):
 
         return run
 
-    def georay(method):
+    def georay(method, binary=None):
+        binary = binary or args.georay
+
         def run(src, tgt, pair):
-            cmd = [args.georay, "register", pair["src_path"], pair["tgt_path"], "--backend", args.backend,
+            cmd = [binary, "register", pair["src_path"], pair["tgt_path"], "--backend", args.backend,
                    "--method", method, "--voxel-m", str(pair.get("georay_voxel", V)),
                    "--correspondence-per-voxel", str(D / V), "--json"]
             t0 = time.perf_counter()
@@ -237,7 +239,7 @@ def make_methods(args, o3d, sg, kiss):
             j = json.loads(p.stdout)
             T = np.array(j["target_from_source_matrix"], dtype=np.float64)
             t2 = time.perf_counter()
-            q = subprocess.run([args.georay, "inspect", pair["src_path"], pair["tgt_path"], "--json"],
+            q = subprocess.run([binary, "inspect", pair["src_path"], pair["tgt_path"], "--json"],
                                capture_output=True, text=True)
             t3 = time.perf_counter()
             return dict(T=T, incl=j["elapsed_s"], excl=None, wall=t1 - t0, inspect=t3 - t2,
@@ -257,6 +259,10 @@ def make_methods(args, o3d, sg, kiss):
         ("kiss-icp default cfg", kiss_icp(False), True),
         ("kiss-icp matched cfg", kiss_icp(True), True),
     ]
+    if args.georay_baseline:
+        # Another georay build (e.g. before a change), interleaved with everything else in the same run.
+        methods[2:2] = [("georay-baseline plane", georay("plane", args.georay_baseline), False),
+                        ("georay-baseline point", georay("point", args.georay_baseline), False)]
     return methods  # (name, fn, is_peer)
 
 
@@ -270,6 +276,8 @@ def main():
     ap.add_argument("--max-corr", type=float, default=None, help="default 3*voxel")
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--georay", default=os.path.join(os.path.dirname(__file__), "..", "target", "release", "georay"))
+    ap.add_argument("--georay-baseline", default=None,
+                    help="a second georay binary timed in the same interleaved run (before/after a change)")
     ap.add_argument("--backend", default="cpu", choices=["cpu", "gpu", "auto"])
     ap.add_argument("--kitti-georay-voxel", type=float, default=None,
                     help="override georay --voxel-m on the KITTI pair only (if the default fails)")

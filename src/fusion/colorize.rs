@@ -19,13 +19,13 @@ use super::colorize_images::ImageCache;
 use super::depth_map::{BinnedPoints, DepthTolerance, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_image, DeviceImages, SamplingBackend, SamplingOptions, SamplingPipelines};
-use crate::gpu::GpuContext;
+use crate::gpu::{GpuContext, ResolvedBackend};
 use crate::io::{
     open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
 };
 use crate::kernels::visibility_sample::STATUS_VISIBLE;
 use crate::project::Project;
-use crate::{Backend, Error, Result};
+use crate::{Error, Result};
 
 /// Name of the per-point extra-bytes field holding the chosen image id (u32::MAX = uncoloured).
 pub const IMAGE_ID_FIELD: &str = "image_id";
@@ -37,8 +37,6 @@ pub const VIEW_COUNT_FIELD: &str = "view_count";
 pub struct ColorizeOptions {
     /// Image choice / blend policy.
     pub policy: ColorPolicy,
-    /// Kernel backend for projection, depth splatting and visibility sampling.
-    pub backend: Backend,
     /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
     pub chunk_points: usize,
     /// Images within this many seconds of a chunk's time span are candidates.
@@ -57,7 +55,6 @@ impl Default for ColorizeOptions {
     fn default() -> Self {
         Self {
             policy: ColorPolicy::default(),
-            backend: Backend::Auto,
             chunk_points: 1 << 20,
             time_window_s: 2.0,
             splat_radius_px: 3,
@@ -72,9 +69,12 @@ impl Default for ColorizeOptions {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct ColorizeSummary {
     pub points_in: u64,
-    pub points_coloured: u64,
+    /// Points given a colour (JSON key kept as users script against it).
+    #[serde(rename = "points_coloured")]
+    pub points_colored: u64,
     /// Points no image saw: RGB 0, image_id u32::MAX, view_count 0.
-    pub points_uncoloured: u64,
+    #[serde(rename = "points_uncoloured")]
+    pub points_uncolored: u64,
     pub images_in_project: u64,
     /// Images that saw at least one point.
     pub images_used: u64,
@@ -97,12 +97,15 @@ pub struct ColorizeSummary {
 }
 
 /// Colorize `input` (LAS/LAZ or any point format georay reads) with `project`'s images into
-/// `output` (.las/.laz, written atomically). `progress(points_done, points_total)` is called per chunk.
+/// `output` (.las/.laz, written atomically). Projection, depth splatting and visibility sampling
+/// run where `backend` says (its kernel device, or the CPU twins); no device is opened here.
+/// `progress(points_done, points_total)` is called per chunk.
 pub fn colorize_file(
     project: &Project,
     input: &Path,
     output: &Path,
     options: &ColorizeOptions,
+    backend: ResolvedBackend,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
     let started = Instant::now();
@@ -111,9 +114,9 @@ pub fn colorize_file(
     }
     let trajectory = super::sensors::project_trajectory(project)?;
     let catalogue = ImageCatalog::for_colorize(project, &trajectory)?;
-    let ctx = GpuContext::resolve(options.backend)?;
-    let pipelines = ctx.as_ref().map(SamplingPipelines::new).transpose()?;
-    let gpu = ctx.as_ref().zip(pipelines.as_ref());
+    let ctx = backend.kernel_device();
+    let pipelines = ctx.map(SamplingPipelines::new).transpose()?;
+    let gpu = ctx.zip(pipelines.as_ref());
     let mut reader = open_point_cloud(input)?;
     let total = reader.point_count();
     let write_options = LasWriteOptions {
@@ -155,8 +158,8 @@ pub fn colorize_file(
             let b = BinnedPoints::new(&c.positions_m);
             (c, b)
         });
-        let coloured = run.colour_chunk(prev.as_ref(), &chunk, &binned, next.as_ref().map(|n| &n.1))?;
-        writer.write_chunk(&coloured)?;
+        let colored = run.color_chunk(prev.as_ref(), &chunk, &binned, next.as_ref().map(|n| &n.1))?;
+        writer.write_chunk(&colored)?;
         run.summary.points_in += chunk.len() as u64;
         progress(run.summary.points_in, total);
         prev = Some(binned);
@@ -166,7 +169,7 @@ pub fn colorize_file(
     let mut s = run.summary;
     s.images_used = run.used.len() as u64;
     s.images_undecodable = run.cache.undecodable_count();
-    s.points_uncoloured = s.points_in - s.points_coloured;
+    s.points_uncolored = s.points_in - s.points_colored;
     s.elapsed_s = started.elapsed().as_secs_f64();
     s.points_per_s = s.points_in as f64 / s.elapsed_s.max(1e-9);
     s.visibility_tests_per_s = s.visibility_tests as f64 / s.elapsed_s.max(1e-9);
@@ -187,15 +190,15 @@ struct Run<'a> {
     summary: ColorizeSummary,
 }
 
-/// Split `colours` (in `binned` order) into the kept bins' slices: (slice, first point, offset of
+/// Split `colors` (in `binned` order) into the kept bins' slices: (slice, first point, offset of
 /// its projections).
 fn bin_jobs<'c>(
-    colours: &'c mut [PointColor],
+    colors: &'c mut [PointColor],
     binned: &BinnedPoints,
     kept: &[(usize, usize)],
 ) -> Vec<(&'c mut [PointColor], usize, usize)> {
     let mut jobs = Vec::with_capacity(kept.len());
-    let (mut rest, mut consumed) = (colours, 0);
+    let (mut rest, mut consumed) = (colors, 0);
     for &(bin_index, offset) in kept {
         let Some(bin) = binned.bins.get(bin_index) else { continue };
         let (_, tail) = std::mem::take(&mut rest).split_at_mut(bin.start - consumed);
@@ -216,7 +219,7 @@ fn time_span_s(chunk: &PointChunk) -> Option<(f64, f64)> {
 }
 
 impl Run<'_> {
-    fn colour_chunk(
+    fn color_chunk(
         &mut self,
         prev: Option<&BinnedPoints>,
         cur: &PointChunk,
@@ -233,7 +236,7 @@ impl Run<'_> {
         self.cache.retain(&candidates);
         self.device_images.retain(&candidates);
         // Colours in `binned` order; scattered back to the chunk's order at the end.
-        let mut sorted_colours = vec![PointColor::default(); cur.len()];
+        let mut sorted_colors = vec![PointColor::default(); cur.len()];
         let o = self.options;
         let sampling = SamplingOptions {
             depth_test: o.depth_test,
@@ -270,14 +273,14 @@ impl Run<'_> {
             };
             let samples = sample_image(backend, camera, img, &projected, cur_len, &sampling)?;
             projected.truncate(cur_len);
-            let jobs = bin_jobs(&mut sorted_colours, binned, &kept);
+            let jobs = bin_jobs(&mut sorted_colors, binned, &kept);
             let (tests, seen) = jobs
                 .into_par_iter()
-                .map(|(colours, start, offset)| {
-                    let proj = &projected[offset..offset + colours.len()];
-                    let samples = &samples[offset..offset + colours.len()];
+                .map(|(colors, start, offset)| {
+                    let proj = &projected[offset..offset + colors.len()];
+                    let samples = &samples[offset..offset + colors.len()];
                     let mut counts = (0u64, 0u64);
-                    for (k, ((pc, p), sample)) in colours.iter_mut().zip(proj).zip(samples).enumerate() {
+                    for (k, ((pc, p), sample)) in colors.iter_mut().zip(proj).zip(samples).enumerate() {
                         counts.0 += u64::from(p.code == 0);
                         if sample.status != STATUS_VISIBLE {
                             continue;
@@ -299,17 +302,17 @@ impl Run<'_> {
                 self.used.insert(id);
             }
         }
-        let mut colours = vec![PointColor::default(); cur.len()];
-        for (&i, c) in binned.order.iter().zip(sorted_colours) {
-            colours[i] = c;
+        let mut colors = vec![PointColor::default(); cur.len()];
+        for (&i, c) in binned.order.iter().zip(sorted_colors) {
+            colors[i] = c;
         }
-        self.summary.points_coloured += colours.iter().filter(|c| c.is_coloured()).count() as u64;
+        self.summary.points_colored += colors.iter().filter(|c| c.is_colored()).count() as u64;
         let mut out = cur.clone();
-        out.rgb_u16 = Some(colours.iter().map(PointColor::rgb_u16).collect());
+        out.rgb_u16 = Some(colors.iter().map(PointColor::rgb_u16).collect());
         out.extra.retain(|f| f.name != IMAGE_ID_FIELD && f.name != VIEW_COUNT_FIELD);
-        out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(colours.iter().map(|c| c.image_id).collect())));
+        out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(colors.iter().map(|c| c.image_id).collect())));
         out.extra
-            .push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(colours.iter().map(|c| c.view_count).collect())));
+            .push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(colors.iter().map(|c| c.view_count).collect())));
         Ok(out)
     }
 }

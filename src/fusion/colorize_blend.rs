@@ -53,7 +53,7 @@ impl Default for PointColor {
     fn default() -> Self {
         Self {
             view_count: 0,
-            image_id: UNCOLOURED_IMAGE_ID,
+            image_id: UNCOLORED_IMAGE_ID,
             best_score: f64::INFINITY,
             sum_rgb: [0.0; 3],
             sum_weight: 0.0,
@@ -62,7 +62,7 @@ impl Default for PointColor {
 }
 
 /// `image_id` of a point no image saw (its RGB is 0 and its view_count 0).
-pub const UNCOLOURED_IMAGE_ID: u32 = u32::MAX;
+pub const UNCOLORED_IMAGE_ID: u32 = u32::MAX;
 
 impl PointColor {
     /// Take one observation into account under `policy`.
@@ -92,13 +92,13 @@ impl PointColor {
     }
 
     /// Whether some image coloured the point.
-    pub fn is_coloured(&self) -> bool {
-        self.image_id != UNCOLOURED_IMAGE_ID
+    pub fn is_colored(&self) -> bool {
+        self.image_id != UNCOLORED_IMAGE_ID
     }
 
     /// Final 16-bit LAS colour: 8-bit scale times 257 (255 -> 65535), rounded; 0 when uncoloured.
     pub fn rgb_u16(&self) -> [u16; 3] {
-        if !self.is_coloured() || self.sum_weight.is_nan() || self.sum_weight <= 0.0 {
+        if !self.is_colored() || self.sum_weight.is_nan() || self.sum_weight <= 0.0 {
             return [0; 3];
         }
         self.sum_rgb.map(|s| ((s / self.sum_weight).clamp(0.0, 255.0) * 257.0).round() as u16)

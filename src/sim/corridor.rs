@@ -136,9 +136,9 @@ pub fn build_corridor(cfg: &CorridorConfig) -> Scene {
             let depth = 8.0;
             let setback = walk_outer + 0.5 + 2.0 * h(3);
             let (fy0, fy1) = if side > 0.0 { (setback, setback + depth) } else { (-setback - depth, -setback) };
-            let colour =
-                mat::FACADE_COLOURS[(h(4) * mat::FACADE_COLOURS.len() as f64) as usize % mat::FACADE_COLOURS.len()];
-            let material = Material { albedo_rgb: colour, pattern: Pattern::Bricks, reflectivity: 0.35 };
+            let color =
+                mat::FACADE_COLORS[(h(4) * mat::FACADE_COLORS.len() as f64) as usize % mat::FACADE_COLORS.len()];
+            let material = Material { albedo_rgb: color, pattern: Pattern::Bricks, reflectivity: 0.35 };
             add(
                 ObjectKind::Facade,
                 Shape::Box { min: DVec3::new(x, fy0, 0.0), max: DVec3::new(x + width, fy1, height) },

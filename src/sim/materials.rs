@@ -84,5 +84,5 @@ pub const CROP_GREEN: Material =
     Material { albedo_rgb: [60, 160, 50], pattern: Pattern::Speckle(0.3), reflectivity: 0.5 };
 
 /// Facade colours, picked per building by hash.
-pub const FACADE_COLOURS: [[u8; 3]; 5] =
+pub const FACADE_COLORS: [[u8; 3]; 5] =
     [[170, 90, 70], [200, 180, 150], [140, 140, 150], [190, 150, 110], [110, 120, 140]];

@@ -21,10 +21,10 @@ pub(crate) const SIM_IMAGE_W: u32 = 160;
 pub(crate) const SIM_IMAGE_H: u32 = 100;
 /// 3 cameras x 3 images on the 40 m corridor (2.5 s of drive, one frame per second).
 pub(crate) const SIM_IMAGES: u64 = 9;
-pub(crate) const UNCOLOURED: u32 = u32::MAX;
+pub(crate) const UNCOLORED: u32 = u32::MAX;
 /// Measured 37 % of the corridor's points coloured (the rest is out of every camera's view or
 /// hidden); a floor well under it.
-const MIN_COLOURED_FRACTION: f64 = 0.2;
+const MIN_COLORED_FRACTION: f64 = 0.2;
 /// With 5000-point chunks, points that gain a view because an occluder lies beyond the neighbour
 /// chunks (measured 0.12 of the decimated corridor's points; 0 with one chunk).
 const MAX_SMALL_CHUNK_EXTRA_VIEWS: f64 = 0.2;
@@ -52,7 +52,9 @@ fn base_sim() -> &'static Path {
     static BASE: OnceLock<PathBuf> = OnceLock::new();
     BASE.get_or_init(|| {
         let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("colorize_cli_sim");
-        let _ = std::fs::remove_dir_all(&root);
+        if root.exists() {
+            std::fs::remove_dir_all(&root).unwrap();
+        }
         let w = SIM_IMAGE_W.to_string();
         let h = SIM_IMAGE_H.to_string();
         let out = georay(&[
@@ -130,14 +132,14 @@ fn listing(dir: &Path) -> Vec<String> {
 }
 
 /// Coloured output fields.
-pub(crate) struct Coloured {
+pub(crate) struct Colored {
     pub(crate) chunk: PointChunk,
     pub(crate) rgb: Vec<[u16; 3]>,
     pub(crate) image_id: Vec<u32>,
     pub(crate) view_count: Vec<u16>,
 }
 
-fn read_coloured(path: &Path) -> Coloured {
+fn read_colored(path: &Path) -> Colored {
     let chunk = read_point_cloud(path).unwrap();
     let rgb = chunk.rgb_u16.clone().expect("output has RGB");
     let image_id = match &chunk.extra_field(IMAGE_ID_FIELD).expect("image_id field").values {
@@ -148,17 +150,17 @@ fn read_coloured(path: &Path) -> Coloured {
         ExtraValues::U16(v) => v.clone(),
         other => panic!("view_count is {other:?}, expected u16"),
     };
-    Coloured { chunk, rgb, image_id, view_count }
+    Colored { chunk, rgb, image_id, view_count }
 }
 
 /// Run `colorize --json --backend cpu` plus `extra`; the parsed summary and the output.
-pub(crate) fn colorize(project: &Path, out: &Path, extra: &[&str]) -> (serde_json::Value, Coloured) {
+pub(crate) fn colorize(project: &Path, out: &Path, extra: &[&str]) -> (serde_json::Value, Colored) {
     let mut args = vec!["colorize", s(project), "--out", s(out), "--backend", "cpu", "--json"];
     args.extend_from_slice(extra);
     let run = georay(&args);
     assert!(run.status.success(), "colorize {extra:?} failed: {}", stderr(&run));
     let summary: serde_json::Value = serde_json::from_slice(&run.stdout).expect("--json prints JSON");
-    (summary, read_coloured(out))
+    (summary, read_colored(out))
 }
 
 fn n(summary: &serde_json::Value, key: &str) -> u64 {
@@ -166,7 +168,7 @@ fn n(summary: &serde_json::Value, key: &str) -> u64 {
 }
 
 /// Summary counts consistent with each other and with the output; per-point field invariants.
-pub(crate) fn check_output(summary: &serde_json::Value, out: &Coloured, input: &PointChunk, images_in_project: u64) {
+pub(crate) fn check_output(summary: &serde_json::Value, out: &Colored, input: &PointChunk, images_in_project: u64) {
     let len = input.len() as u64;
     assert_eq!(out.chunk.len(), input.len(), "one output point per input point");
     assert_eq!(n(summary, "points_in"), len);
@@ -177,21 +179,21 @@ pub(crate) fn check_output(summary: &serde_json::Value, out: &Coloured, input: &
         assert!((out.chunk.positions_m[i] - input.positions_m[i]).abs().max_element() < 1.5e-3, "point {i} moved");
     }
     assert_eq!(out.chunk.gps_time_s, input.gps_time_s, "times kept");
-    let mut coloured = 0u64;
+    let mut colored = 0u64;
     let mut ids = BTreeSet::new();
     for i in 0..out.chunk.len() {
         let (id, views, rgb) = (out.image_id[i], out.view_count[i], out.rgb[i]);
-        if id == UNCOLOURED {
+        if id == UNCOLORED {
             assert_eq!(views, 0, "uncoloured point {i} has views");
             assert_eq!(rgb, [0, 0, 0], "uncoloured point {i} has a colour");
         } else {
             assert!(views >= 1, "coloured point {i} has view_count 0");
             assert!(u64::from(id) < images_in_project, "point {i}: image_id {id} out of range");
-            coloured += 1;
+            colored += 1;
             ids.insert(id);
         }
     }
-    assert_eq!(coloured, n(summary, "points_coloured"), "summary vs output coloured count");
+    assert_eq!(colored, n(summary, "points_coloured"), "summary vs output coloured count");
     assert!(ids.len() as u64 <= n(summary, "images_used"));
 }
 
@@ -209,19 +211,19 @@ fn colorize_cli_summary_matches_output_and_leaves_input_untouched() {
     std::fs::create_dir(&out_dir).unwrap();
     // Default input: the project's LiDAR file.
     let out = out_dir.join("coloured.laz");
-    let (summary, coloured) = colorize(&project, &out, &[]);
-    check_output(&summary, &coloured, &input, SIM_IMAGES);
+    let (summary, colored) = colorize(&project, &out, &[]);
+    check_output(&summary, &colored, &input, SIM_IMAGES);
     assert_eq!(n(&summary, "chunks"), 1);
     assert_eq!(n(&summary, "images_undecodable"), 0);
     assert_eq!(n(&summary, "images_outside_trajectory"), 0);
     assert_eq!(summary["backend"], "cpu");
     let fraction = n(&summary, "points_coloured") as f64 / input.len() as f64;
-    assert!(fraction > MIN_COLOURED_FRACTION, "only {fraction:.3} of the points coloured");
+    assert!(fraction > MIN_COLORED_FRACTION, "only {fraction:.3} of the points coloured");
     assert!(n(&summary, "visibility_tests") >= n(&summary, "points_coloured"));
     // Explicit --input gives the same output.
     let out2 = out_dir.join("coloured_explicit.laz");
     let (_, again) = colorize(&project, &out2, &["--input", s(&input_path)]);
-    assert_eq!((again.rgb, again.image_id), (coloured.rgb, coloured.image_id), "--input vs project LiDAR");
+    assert_eq!((again.rgb, again.image_id), (colored.rgb, colored.image_id), "--input vs project LiDAR");
     // Input untouched, no temporary files beside the output or the input.
     assert_eq!(std::fs::read(&input_path).unwrap(), input_bytes, "input file changed");
     assert_eq!(listing(&out_dir), ["coloured.laz", "coloured_explicit.laz"]);
@@ -301,7 +303,7 @@ fn colorize_cli_garbage_image_is_warned_counted_and_skipped() {
     assert!(err.contains("WARN") && err.contains("000001.png"), "no warning naming the image: {err}");
     let summary: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(n(&summary, "images_undecodable"), 1);
-    let c = read_coloured(&out);
+    let c = read_colored(&out);
     check_output(&summary, &c, &input, SIM_IMAGES);
     assert!(c.image_id.iter().all(|&id| id != 1), "a point took its colour from the garbage image");
 }
@@ -318,7 +320,7 @@ fn colorize_cli_images_outside_trajectory_are_counted_or_an_error() {
     let (summary, c) = colorize(&project, &out, &[]);
     assert_eq!(n(&summary, "images_outside_trajectory"), 3);
     check_output(&summary, &c, &input, SIM_IMAGES);
-    assert!(c.image_id.iter().all(|&id| id == UNCOLOURED || id < 6), "ids of the dropped images used");
+    assert!(c.image_id.iter().all(|&id| id == UNCOLORED || id < 6), "ids of the dropped images used");
     // Every camera outside: a clear error, no output.
     for cam in ["front_left", "front_right"] {
         std::fs::write(dir.path().join(format!("cameras/{cam}/timestamps.txt")), times).unwrap();

@@ -5,13 +5,13 @@
 use std::collections::BTreeMap;
 
 use georay::fusion::colorize::{colorize_file, ColorizeOptions, IMAGE_ID_FIELD};
-use georay::fusion::colorize_blend::UNCOLOURED_IMAGE_ID;
+use georay::fusion::colorize_blend::UNCOLORED_IMAGE_ID;
 use georay::fusion::image_catalog::ImageCatalog;
 use georay::fusion::sensors::project_trajectory;
+use georay::gpu::ResolvedBackend;
 use georay::io::{read_point_cloud, ExtraValues, PointChunk};
 use georay::project::Project;
 use georay::sim::{generate, SimConfig};
-use georay::Backend;
 
 const EXPOSURE_SIGMA: f64 = 0.3;
 /// Images with fewer bright, coloured points than this are left out of the per-image statistics.
@@ -41,7 +41,7 @@ fn log_gain_per_image(out: &PointChunk, truth: &PointChunk) -> BTreeMap<u32, f64
     let mut ratios: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
     for ((&id, &c), &t) in ids.iter().zip(rgb).zip(true_rgb) {
         // Bright truth only: clamping at 0 and 8-bit rounding distort the ratio of dark colours.
-        if id != UNCOLOURED_IMAGE_ID && luma(t) > 12_000.0 && luma(c) > 0.0 && luma(c) < 60_000.0 {
+        if id != UNCOLORED_IMAGE_ID && luma(t) > 12_000.0 && luma(c) > 0.0 && luma(c) < 60_000.0 {
             ratios.entry(id).or_default().push((luma(c) / luma(t)).ln());
         }
     }
@@ -79,8 +79,16 @@ fn exposure_gains_show_as_seams_and_normalisation_shrinks_them() {
     };
     let truth = read_point_cloud(&root.join("ground_truth/vlp16_truth.laz")).unwrap();
     let run = |normalize_exposure: bool, name: &str| {
-        let options = ColorizeOptions { backend: Backend::Cpu, normalize_exposure, ..ColorizeOptions::default() };
-        colorize_file(&project, &root.join("lidar/vlp16.laz"), &root.join(name), &options, &mut |_, _| {}).unwrap();
+        let options = ColorizeOptions { normalize_exposure, ..ColorizeOptions::default() };
+        colorize_file(
+            &project,
+            &root.join("lidar/vlp16.laz"),
+            &root.join(name),
+            &options,
+            ResolvedBackend::cpu(),
+            &mut |_, _| {},
+        )
+        .unwrap();
         log_gain_per_image(&read_point_cloud(&root.join(name)).unwrap(), &truth)
     };
 

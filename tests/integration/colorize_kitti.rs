@@ -13,7 +13,7 @@ use georay::project::{
 };
 use georay::trajectory::TrajectoryFormat;
 
-use crate::colorize_cli::{check_output, colorize, write_las, UNCOLOURED};
+use crate::colorize_cli::{check_output, colorize, write_las, UNCOLORED};
 use crate::common::shared_data;
 
 // ---------------------------------------------------------------- 4: real data, KITTI 000000
@@ -21,13 +21,13 @@ use crate::common::shared_data;
 /// Of the points inside camera 2's view, at least this fraction gets a colour. The HDL-64E scan is
 /// dense in the image and the splat (3 px) closes the gaps between rings, so only truly hidden
 /// points should fail the depth test; measured 0.89 on 000000.
-const KITTI_MIN_COLOURED_IN_VIEW: f64 = 0.7;
+const KITTI_MIN_COLORED_IN_VIEW: f64 = 0.7;
 /// Coloured point vs the nearest image pixel at its projection, mean absolute 8-bit difference over
 /// the points on the labelled pedestrian (bilinear vs nearest on a textured object).
 const KITTI_MAX_MEAN_PIXEL_DIFF: f64 = 12.0;
 
 #[test]
-fn colorize_cli_kitti_000000_takes_the_image_colours() {
+fn colorize_cli_kitti_000000_takes_the_image_colors() {
     let Some(data) = shared_data("kitti_object_3frames") else { return };
     let dir = tempfile::tempdir().unwrap();
     let calib = KittiCalib::read(&data.join("calib/000000.txt")).unwrap();
@@ -103,12 +103,11 @@ fn colorize_cli_kitti_000000_takes_the_image_colours() {
     );
     let projected = project_world_points(None, &camera, &camera_from_velodyne, &scan.positions_m).unwrap();
     let in_view: Vec<usize> = (0..scan.len()).filter(|&i| projected[i].code == 0).collect();
-    let coloured_in_view = in_view.iter().filter(|&&i| c.image_id[i] == 0).count();
-    let coloured_out_of_view =
-        (0..scan.len()).filter(|&i| projected[i].code != 0 && c.image_id[i] != UNCOLOURED).count();
-    let fraction = coloured_in_view as f64 / in_view.len().max(1) as f64;
-    assert_eq!(coloured_out_of_view, 0, "points outside the image coloured");
-    assert!(fraction >= KITTI_MIN_COLOURED_IN_VIEW, "{coloured_in_view} of {} in view coloured", in_view.len());
+    let colored_in_view = in_view.iter().filter(|&&i| c.image_id[i] == 0).count();
+    let colored_out_of_view = (0..scan.len()).filter(|&i| projected[i].code != 0 && c.image_id[i] != UNCOLORED).count();
+    let fraction = colored_in_view as f64 / in_view.len().max(1) as f64;
+    assert_eq!(colored_out_of_view, 0, "points outside the image coloured");
+    assert!(fraction >= KITTI_MIN_COLORED_IN_VIEW, "{colored_in_view} of {} in view coloured", in_view.len());
     assert!(
         in_view.iter().filter(|&&i| c.image_id[i] == 0).all(|&i| c.rgb[i] != [0, 0, 0]),
         "coloured points with black colour"
@@ -141,7 +140,7 @@ fn colorize_cli_kitti_000000_takes_the_image_colours() {
     }
     let mean_diff = diff_sum / on_object.max(1) as f64;
     eprintln!(
-        "KITTI 000000: {} points, {} in view, {coloured_in_view} coloured ({fraction:.3}); {on_object} coloured on \
+        "KITTI 000000: {} points, {} in view, {colored_in_view} coloured ({fraction:.3}); {on_object} coloured on \
          the labelled object, mean |colour - pixel| {mean_diff:.2}",
         scan.len(),
         in_view.len()
@@ -163,7 +162,7 @@ fn colorize_cli_kitti_000000_takes_the_image_colours() {
         if col < 0.0 || row < 0.0 || col >= size as f64 || row >= size as f64 {
             continue;
         }
-        let rgb = if c.image_id[i] == UNCOLOURED { [70, 70, 90] } else { c.rgb[i].map(|x| (x / 257) as u8) };
+        let rgb = if c.image_id[i] == UNCOLORED { [70, 70, 90] } else { c.rgb[i].map(|x| (x / 257) as u8) };
         top.put_pixel(col as u32, row as u32, image::Rgb(rgb));
     }
     let evidence = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("colorize_cli_kitti_000000_top.png");

@@ -11,7 +11,7 @@ use georay::io::read_point_cloud;
 use georay::project::Project;
 
 use crate::colorize_cli::{
-    check_output, colorize, georay, s, sim_copy, stderr, SIM_IMAGES, SIM_IMAGE_H, SIM_IMAGE_W, UNCOLOURED,
+    check_output, colorize, georay, s, sim_copy, stderr, SIM_IMAGES, SIM_IMAGE_H, SIM_IMAGE_W, UNCOLORED,
 };
 
 fn write_mask(path: &Path, w: u32, h: u32, usable_rows: u32) {
@@ -41,12 +41,12 @@ fn colorize_cli_mask_blanks_bottom_half() {
     // Every coloured point projects, in its colour image, into the upper (usable) half.
     let project = Project::load(&project_path).unwrap();
     let catalogue = ImageCatalog::for_colorize(&project, &project_trajectory(&project).unwrap()).unwrap();
-    let mut coloured = 0usize;
+    let mut colored = 0usize;
     for (i, &id) in masked.image_id.iter().enumerate() {
-        if id == UNCOLOURED {
+        if id == UNCOLORED {
             continue;
         }
-        coloured += 1;
+        colored += 1;
         let im = &catalogue.images[id as usize];
         let p = project_world_points(
             None,
@@ -63,9 +63,9 @@ fn colorize_cli_mask_blanks_bottom_half() {
     for i in 0..input.len() {
         assert!(masked.view_count[i] <= unmasked.view_count[i], "point {i}: mask added a view");
     }
-    let unmasked_coloured = unmasked.image_id.iter().filter(|&&id| id != UNCOLOURED).count();
-    eprintln!("mask bottom half: {coloured} coloured vs {unmasked_coloured} unmasked");
-    assert!(coloured > 0 && coloured < unmasked_coloured * 9 / 10, "{coloured} vs {unmasked_coloured}");
+    let unmasked_colored = unmasked.image_id.iter().filter(|&&id| id != UNCOLORED).count();
+    eprintln!("mask bottom half: {colored} coloured vs {unmasked_colored} unmasked");
+    assert!(colored > 0 && colored < unmasked_colored * 9 / 10, "{colored} vs {unmasked_colored}");
 
     // A mask of the wrong size is an error naming it.
     let mut project = project;
@@ -81,7 +81,7 @@ fn colorize_cli_mask_blanks_bottom_half() {
 
 #[test]
 fn colorize_mask_is_nonzero_at_file_bit_depth_and_false_outside() {
-    use georay::fusion::colorize_images::read_mask;
+    use georay::fusion::camera_mask::read_mask;
     let dir = tempfile::tempdir().unwrap();
     let camera = Camera::pinhole(4, 2, Intrinsics { fx: 4.0, fy: 4.0, cx: 2.0, cy: 1.0 }, BrownConrady::default());
     // 16-bit mask: value 1 is non-zero (usable) although it rounds to 0 in 8 bits; last column 0.

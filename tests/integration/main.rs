@@ -3,6 +3,7 @@
 
 mod common;
 
+mod architecture;
 mod backproject_datasets;
 mod camera_models;
 mod camera_opencv;

@@ -1,6 +1,6 @@
 //! The simulator's ground truth is exact: LiDAR returns lie on the surfaces they hit, scene points
 //! project to pixels of their colour, outputs round-trip through georay's readers, and a seed fixes
-//! every output byte whatever the thread count.
+//! every output byte whatever the thread count; `georay sim` runs and rejects bad arguments.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -31,7 +31,7 @@ const TUM_VS_SBET_RAD: f64 = 1e-6;
 /// Pixel-ray of a projected point vs the direction to the point, radians.
 const RAY_ROUND_TRIP_RAD: f64 = 1e-6;
 /// Fraction of tested scene points whose rendered pixel has their true colour.
-const MIN_COLOUR_AGREEMENT: f64 = 0.99;
+const MIN_COLOR_AGREEMENT: f64 = 0.99;
 
 fn no_noise() -> LidarNoise {
     LidarNoise { range_sigma_m: 0.0, seed: 1 }
@@ -75,7 +75,7 @@ fn sim_lidar_returns_lie_on_surfaces() {
 }
 
 /// Colour of the scene seen along the camera ray through `pixel`, or None without a ray.
-fn colour_through(world: &World, cam: usize, world_from_camera: &Pose, pixel: DVec2) -> Option<[u8; 3]> {
+fn color_through(world: &World, cam: usize, world_from_camera: &Pose, pixel: DVec2) -> Option<[u8; 3]> {
     let c = &world.cameras[cam].camera;
     let ray_in_camera = c.pixel_to_ray(pixel).ok()?;
     let ray = Ray {
@@ -86,7 +86,7 @@ fn colour_through(world: &World, cam: usize, world_from_camera: &Pose, pixel: DV
 }
 
 #[test]
-fn sim_scene_points_project_to_pixels_of_their_colour() {
+fn sim_scene_points_project_to_pixels_of_their_color() {
     let cfg = SimConfig { length_m: 60.0, image_size_px: [320, 200], ..SimConfig::default() };
     let world = build_world(&cfg);
     let candidates: Vec<LidarReturn> = (0..8).flat_map(|rev| revolution(&world, 0, rev)).collect();
@@ -121,7 +121,7 @@ fn sim_scene_points_project_to_pixels_of_their_colour() {
             // and distinct speckle cells often share a colour.
             let uniform = (0..25).all(|k| {
                 let offset = DVec2::new(f64::from(k % 5), f64::from(k / 5)) * 0.25 - 0.5;
-                colour_through(&world, cam, &world_from_camera, pixel + offset) == Some(r.true_rgb)
+                color_through(&world, cam, &world_from_camera, pixel + offset) == Some(r.true_rgb)
             });
             if !uniform {
                 continue;
@@ -141,8 +141,8 @@ fn sim_scene_points_project_to_pixels_of_their_colour() {
     eprintln!("sim colour agreement: {agreeing} / {tested} visible scene points ({:.4})", fraction);
     assert!(tested >= 500, "only {tested} visible scene points with a uniform pixel");
     assert!(
-        fraction >= MIN_COLOUR_AGREEMENT,
-        "{agreeing} / {tested} = {fraction:.4} of scene points land on a pixel of their colour (< {MIN_COLOUR_AGREEMENT})"
+        fraction >= MIN_COLOR_AGREEMENT,
+        "{agreeing} / {tested} = {fraction:.4} of scene points land on a pixel of their colour (< {MIN_COLOR_AGREEMENT})"
     );
 }
 
@@ -276,4 +276,52 @@ fn sim_same_seed_same_bytes() {
     let other = tree_bytes(&dirs[2]);
     let laz = Path::new("lidar/vlp16.laz");
     assert!(a[laz] != other[laz], "seed 2 wrote the same LAZ as seed 1");
+}
+
+/// The real `georay` binary with `args`.
+fn run_georay(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_georay")).args(args).output().expect("the georay binary runs")
+}
+
+#[test]
+fn sim_cli_small_corridor_succeeds_and_rejects_bad_args() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("sim");
+    let args = ["sim", "--scene", "corridor", "--length-m", "20", "--out", out_dir.to_str().unwrap()];
+    let out = run_georay(&[&args[..], &["--no-kitti", "--image-size-px", "64", "40", "--json"]].concat());
+    assert!(out.status.success(), "sim failed: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&out.stdout)));
+    assert!(v["lidar_points"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["images"].as_u64().unwrap() > 0, "{v}");
+    assert_eq!(v["kitti_scans"], 0, "--no-kitti: {v}");
+    assert_eq!(v["image_pixels"].as_u64().unwrap() % (64 * 40), 0, "{v}");
+    let project = PathBuf::from(v["project"].as_str().unwrap());
+    assert!(project.is_file(), "{}", project.display());
+    for f in v["files"].as_array().unwrap() {
+        assert!(Path::new(f.as_str().unwrap()).is_file(), "listed file missing: {f}");
+    }
+
+    // The simulated trajectory and cloud inspect cleanly.
+    let laz = PathBuf::from(v["lidar_files"][0].as_str().unwrap());
+    let inspected = run_georay(&["inspect", laz.to_str().unwrap(), "--json"]);
+    assert!(inspected.status.success(), "inspect {}: {}", laz.display(), String::from_utf8_lossy(&inspected.stderr));
+    let cloud: serde_json::Value = serde_json::from_slice(&inspected.stdout).unwrap();
+    assert_eq!(cloud["facts"]["point_count"], v["lidar_points"], "{cloud}");
+
+    for (bad, message) in [
+        (vec!["--length-m", "5"], "--length-m"),
+        (vec!["--length-m", "nan"], "--length-m"),
+        (vec!["--length-m", "50", "--image-size-px", "8", "40"], "--image-size-px"),
+        (vec!["--length-m", "50", "--scene", "moon"], "moon"),
+    ] {
+        let bad_dir = tmp.path().join("bad");
+        let mut args = vec!["sim", "--out", bad_dir.to_str().unwrap()];
+        args.extend(&bad);
+        let out = run_georay(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "sim {bad:?} succeeded");
+        assert!(!err.contains("panicked"), "sim {bad:?} panicked: {err}");
+        assert!(err.contains(message), "sim {bad:?}: stderr does not mention {message}: {err}");
+    }
 }

@@ -4,7 +4,6 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use georay::geometry::{matrix_text, pose_from_matrix_text, Pose};
-use georay::gpu::ResolvedBackend;
 use georay::registration::{register, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig, Registration};
 
 /// The ICP error metric on the command line.
@@ -54,7 +53,7 @@ pub struct Args {
     json: bool,
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
     let read =
         |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
     // Both files at once (this also starts rayon's workers before the registration is timed).
@@ -88,9 +87,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .then_some(OutlierConfig { std_ratio: args.outlier_std, ..OutlierConfig::default() }),
         ..MultiScaleConfig::default()
     };
-    let gpu = georay::gpu::GpuContext::resolve(args.backend)?;
+    let backend = device.resolve(args.backend)?;
     let start = std::time::Instant::now();
-    let backend = gpu.as_ref().map_or_else(ResolvedBackend::cpu, ResolvedBackend::gpu);
     let Registration { result, timings } =
         register(source, &target, init, &config, backend).context("registration failed")?;
     let elapsed_s = start.elapsed().as_secs_f64();
@@ -109,7 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let v = serde_json::json!({
             "source": args.source, "target": args.target,
             "source_points": source_points, "target_points": target.len(),
-            "backend": if gpu.is_some() { "gpu" } else { "cpu" },
+            "backend": if backend.kernel_device().is_some() { "gpu" } else { "cpu" },
             "target_from_source_matrix": rows, "result": result, "elapsed_s": elapsed_s,
             "preprocess_s": timings.preprocess_s, "icp_s": timings.icp_s, "timings": timings,
             "aligned_out": args.aligned_out,

@@ -6,66 +6,67 @@ use std::path::Path;
 use georay_render::{PointCloudRenderer, PointColors, PointScene, View};
 use glam::{DVec3, Vec3};
 
-use super::snapshots::{render_error, save_png};
+use super::draw::{render_error, save_png};
 use crate::fusion::colorize::IMAGE_ID_FIELD;
-use crate::fusion::colorize_blend::UNCOLOURED_IMAGE_ID;
+use crate::fusion::colorize_blend::UNCOLORED_IMAGE_ID;
 use crate::gpu::GpuContext;
 use crate::io::{open_point_cloud, ExtraValues};
 use crate::{Error, Result};
 
 /// Drawn colour of points no image saw.
-pub const UNCOLOURED_GREY: [u8; 3] = [70, 70, 70];
+pub const UNCOLORED_GREY: [u8; 3] = [70, 70, 70];
 
 /// Points read per chunk.
 const CHUNK_POINTS: usize = 1 << 20;
 
-/// What [`render_coloured_view`] drew.
+/// What [`render_colored_view`] drew.
 #[derive(Debug, Clone, serde::Serialize)]
-pub struct ColouredView {
+pub struct ColoredView {
     /// The PNG.
     pub png: std::path::PathBuf,
     /// Points drawn (every `stride`-th of the file).
     pub points_drawn: usize,
     /// Of those, points without colour (drawn grey).
-    pub uncoloured_drawn: usize,
+    #[serde(rename = "uncoloured_drawn")]
+    pub uncolored_drawn: usize,
 }
 
-/// Render `coloured_las` (georay colorize output) to `png`, `size_px`, every `stride`-th point.
-pub fn render_coloured_view(
+/// Render `colored_las` (georay colorize output) to `png`, `size_px`, every `stride`-th point.
+pub fn render_colored_view(
     ctx: &GpuContext,
-    coloured_las: &Path,
+    colored_las: &Path,
     png: &Path,
     size_px: [u32; 2],
     stride: usize,
-) -> Result<ColouredView> {
+) -> Result<ColoredView> {
     // Streamed chunk by chunk: memory holds the drawn points only, not the whole file.
-    let mut reader = open_point_cloud(coloured_las)?;
-    let (mut kept_m, mut colours, mut uncoloured, mut seen_points) = (Vec::new(), Vec::new(), 0, 0usize);
+    let mut reader = open_point_cloud(colored_las)?;
+    let (mut kept_m, mut colors, mut uncolored, mut seen_points) = (Vec::new(), Vec::new(), 0, 0usize);
     // Framed on the coloured points (the cameras' reach), not on the LiDAR's far scan rings.
     let empty = (DVec3::INFINITY, DVec3::NEG_INFINITY);
     let (mut framed, mut all) = (empty, empty);
     while let Some(chunk) = reader.next_chunk(CHUNK_POINTS)? {
-        let rgb = chunk.rgb_u16.as_ref().ok_or_else(|| Error::format(coloured_las, None, "no RGB in the file"))?;
+        let rgb = chunk.rgb_u16.as_ref().ok_or_else(|| Error::format(colored_las, None, "no RGB in the file"))?;
         let ids = chunk.extra.iter().find(|f| f.name == IMAGE_ID_FIELD).and_then(|f| match &f.values {
             ExtraValues::U32(v) => Some(v),
             _ => None,
         });
         for (i, &p) in chunk.positions_m.iter().enumerate() {
-            let coloured = ids.is_none_or(|v| v[i] != UNCOLOURED_IMAGE_ID);
+            let colored = ids.is_none_or(|v| v[i] != UNCOLORED_IMAGE_ID);
             all = (all.0.min(p), all.1.max(p));
-            if coloured {
+            if colored {
                 framed = (framed.0.min(p), framed.1.max(p));
             }
             if (seen_points + i) % stride.max(1) == 0 {
                 kept_m.push(p);
-                uncoloured += usize::from(!coloured);
-                colours.push(if coloured { rgb[i].map(|c| (c >> 8) as u8) } else { UNCOLOURED_GREY });
+                uncolored += usize::from(!colored);
+                colors.push(if colored { rgb[i].map(|c| (c >> 8) as u8) } else { UNCOLORED_GREY });
             }
         }
         seen_points += chunk.len();
     }
     if seen_points == 0 {
-        return Err(Error::InvalidInput(format!("{}: no points to draw", coloured_las.display())));
+        return Err(Error::InvalidInput(format!("{}: no points to draw", colored_las.display())));
     }
     let (lo, hi) = if framed.0.is_finite() && framed.1.is_finite() { framed } else { all };
     let centre = (lo + hi) * 0.5;
@@ -80,9 +81,9 @@ pub fn render_coloured_view(
     view.point_size_px = 2.0;
     view.background = [18, 20, 26, 255];
     view.eye_dome = Some(Default::default());
-    let scene = PointScene { positions: &positions, colors: PointColors::Rgb(&colours) };
+    let scene = PointScene { positions: &positions, colors: PointColors::Rgb(&colors) };
     let renderer = PointCloudRenderer::new(&ctx.device);
     let image = renderer.render(&ctx.device, &ctx.queue, &scene, &view).map_err(render_error)?;
     save_png(png, &image)?;
-    Ok(ColouredView { png: png.to_path_buf(), points_drawn: positions.len(), uncoloured_drawn: uncoloured })
+    Ok(ColoredView { png: png.to_path_buf(), points_drawn: positions.len(), uncolored_drawn: uncolored })
 }
