@@ -8,6 +8,7 @@ pub mod backend;
 pub mod camera;
 pub mod cpu;
 pub mod error;
+pub mod eval;
 pub mod fusion;
 pub mod geometry;
 pub mod gpu;

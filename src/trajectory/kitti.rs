@@ -14,8 +14,9 @@ use crate::{Error, Result};
 /// Largest accepted `|R^T R - I|` entry: KITTI files print 6-9 significant digits.
 pub const ROTATION_ORTHONORMAL_TOLERANCE: f64 = 1e-3;
 
-/// Rotation from a row-major 3x3 block, checked for orthonormality and right-handedness.
-pub(crate) fn checked_rotation(path: &Path, line_index: usize, rows: [[f64; 3]; 3]) -> Result<DQuat> {
+/// The row-major 3x3 block as a matrix, as stored, checked for orthonormality and
+/// right-handedness.
+fn checked_matrix(path: &Path, line_index: usize, rows: [[f64; 3]; 3]) -> Result<DMat3> {
     let m = DMat3::from_cols_array_2d(&rows).transpose();
     let gram = m.transpose() * m - DMat3::IDENTITY;
     let worst = gram.to_cols_array().iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
@@ -26,22 +27,31 @@ pub(crate) fn checked_rotation(path: &Path, line_index: usize, rows: [[f64; 3]; 
             format!("3x3 block is not a rotation (|R^T R - I| = {worst:.3e}, det = {:.6})", m.determinant()),
         ));
     }
-    Ok(DQuat::from_mat3(&m).normalize())
+    Ok(m)
+}
+
+/// KITTI poses as stored: `(rotation matrix, translation)` per line, the matrix not
+/// re-orthonormalised (evo and the KITTI devkit compute with the printed digits; trajectory
+/// evaluation does too, for parity). Lines are checked as by [`read_kitti`].
+pub fn read_kitti_matrices(path: &Path) -> Result<Vec<(DMat3, DVec3)>> {
+    let text = read_text(path)?;
+    let mut poses = Vec::new();
+    for (i, line) in data_lines(&text) {
+        let v = parse_numbers(path, i, line, 12, "row-major 3x4 [R|t]")?;
+        let m = checked_matrix(path, i, [[v[0], v[1], v[2]], [v[4], v[5], v[6]], [v[8], v[9], v[10]]])?;
+        poses.push((m, DVec3::new(v[3], v[7], v[11])));
+    }
+    if poses.is_empty() {
+        return Err(empty_error(path, "line of 12 numbers"));
+    }
+    Ok(poses)
 }
 
 /// Read KITTI poses. With `times_path` (one time in seconds per line, as KITTI's `times.txt`) the
 /// counts must match; without it pose `i` gets time `i` seconds (the frame index).
 pub fn read_kitti(path: &Path, times_path: Option<&Path>) -> Result<Trajectory> {
-    let text = read_text(path)?;
-    let mut poses = Vec::new();
-    for (i, line) in data_lines(&text) {
-        let v = parse_numbers(path, i, line, 12, "row-major 3x4 [R|t]")?;
-        let q = checked_rotation(path, i, [[v[0], v[1], v[2]], [v[4], v[5], v[6]], [v[8], v[9], v[10]]])?;
-        poses.push(Pose::new(q, DVec3::new(v[3], v[7], v[11])));
-    }
-    if poses.is_empty() {
-        return Err(empty_error(path, "line of 12 numbers"));
-    }
+    let poses: Vec<Pose> =
+        read_kitti_matrices(path)?.into_iter().map(|(m, t)| Pose::new(DQuat::from_mat3(&m).normalize(), t)).collect();
     let times_s = match times_path {
         Some(tp) => read_times(tp, poses.len())?,
         None => (0..poses.len()).map(|i| i as f64).collect(),

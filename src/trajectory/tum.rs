@@ -30,24 +30,17 @@ pub(crate) fn checked_quat(path: &Path, line_index: usize, q: DQuat) -> Result<D
     Ok(q / norm)
 }
 
-/// Read a TUM trajectory; times must not decrease. A line repeating the previous timestamp exactly
-/// (SLAM estimates do this, e.g. evo's V102.txt) replaces the previous pose, with a warning.
-pub fn read_tum(path: &Path) -> Result<Trajectory> {
+/// TUM records as stored, repeated timestamps included (evo keeps them and so does trajectory
+/// evaluation, for parity); times must not decrease.
+pub fn read_tum_records(path: &Path) -> Result<(Vec<f64>, Vec<Pose>)> {
     let text = read_text(path)?;
     let mut times_s = Vec::new();
     let mut poses = Vec::new();
-    let mut duplicates = 0usize;
     for (i, line) in data_lines(&text) {
         let v = parse_numbers(path, i, line, 8, "timestamp tx ty tz qx qy qz qw")?;
-        if times_s.last() == Some(&v[0]) {
-            let q = checked_quat(path, i, DQuat::from_xyzw(v[4], v[5], v[6], v[7]))?;
-            if let Some(last) = poses.last_mut() {
-                *last = Pose::new(q, DVec3::new(v[1], v[2], v[3]));
-            }
-            duplicates += 1;
-            continue;
+        if times_s.last() != Some(&v[0]) {
+            check_increasing(path, i as u64, &format!("line {}", i + 1), times_s.last().copied(), v[0])?;
         }
-        check_increasing(path, i as u64, &format!("line {}", i + 1), times_s.last().copied(), v[0])?;
         let q = checked_quat(path, i, DQuat::from_xyzw(v[4], v[5], v[6], v[7]))?;
         times_s.push(v[0]);
         poses.push(Pose::new(q, DVec3::new(v[1], v[2], v[3])));
@@ -55,6 +48,26 @@ pub fn read_tum(path: &Path) -> Result<Trajectory> {
     if times_s.is_empty() {
         return Err(empty_error(path, "line 'timestamp tx ty tz qx qy qz qw'"));
     }
+    Ok((times_s, poses))
+}
+
+/// Read a TUM trajectory; times must not decrease. A line repeating the previous timestamp exactly
+/// (SLAM estimates do this, e.g. evo's V102.txt) replaces the previous pose, with a warning.
+pub fn read_tum(path: &Path) -> Result<Trajectory> {
+    let (all_times_s, all_poses) = read_tum_records(path)?;
+    let stored = all_times_s.len();
+    let mut times_s: Vec<f64> = Vec::with_capacity(all_times_s.len());
+    let mut poses: Vec<Pose> = Vec::with_capacity(all_poses.len());
+    for (t, pose) in all_times_s.into_iter().zip(all_poses) {
+        match poses.last_mut() {
+            Some(last) if times_s.last() == Some(&t) => *last = pose,
+            _ => {
+                times_s.push(t);
+                poses.push(pose);
+            }
+        }
+    }
+    let duplicates = stored - times_s.len();
     if duplicates > 0 {
         tracing::warn!("{}: {duplicates} repeated timestamps; the later pose of each was kept", path.display());
     }

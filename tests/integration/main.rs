@@ -14,6 +14,7 @@ mod colorize_kitti;
 mod colorize_masks;
 mod demo_cli;
 mod depth_map_backends;
+mod eval_parity;
 mod gpu_context;
 mod icp_reduce_backends;
 mod inspect_cli;

@@ -3,6 +3,7 @@
 mod cmd_backproject;
 mod cmd_colorize;
 mod cmd_demo;
+mod cmd_eval;
 mod cmd_gpu_info;
 mod cmd_inspect;
 mod cmd_intersect;
@@ -43,6 +44,8 @@ enum Command {
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
     /// trajectories, KITTI calib, images, EXR, project TOML.
     Inspect(cmd_inspect::Args),
+    /// Trajectory evaluation against ground truth: ATE, RPE, KITTI drift (evo-compatible).
+    Eval(cmd_eval::Args),
     /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
     GpuInfo(cmd_gpu_info::Args),
 }
@@ -84,6 +87,7 @@ fn main() -> ExitCode {
         Command::Backproject(args) => cmd_backproject::run(args),
         Command::Intersect(args) => cmd_intersect::run(args),
         Command::Qc(args) => cmd_qc::run(args),
+        Command::Eval(args) => cmd_eval::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
