@@ -95,9 +95,13 @@ pub fn evaluate(reference: &PoseSeries, estimate: &PoseSeries, options: &EvalOpt
             "pose is not finite after alignment",
         ));
     }
-    let (ape_series, ape_summary) = ape(&associated.reference, &aligned, options.relation, options.gravity);
-    let (rpe_series, rpe_summary) =
-        rpe(&associated.reference, &aligned, options.relation, &options.rpe).map_err(|e| named(estimate, e))?;
+    // APE and RPE are independent: one core each (each is a fixed sequential loop, so the result
+    // does not depend on the thread count).
+    let ((ape_series, ape_summary), rpe_result) = rayon::join(
+        || ape(&associated.reference, &aligned, options.relation, options.gravity),
+        || rpe(&associated.reference, &aligned, options.relation, &options.rpe),
+    );
+    let (rpe_series, rpe_summary) = rpe_result.map_err(|e| named(estimate, e))?;
     let kitti = if options.kitti_metric {
         Some(kitti_metric(&associated.reference, &aligned).map_err(|e| named(estimate, e))?)
     } else {

@@ -64,14 +64,19 @@ pub fn detect_trajectory_format(path: &Path) -> Result<Option<TrajectoryFormat>>
     if ext == "sbet" || ext == "out" && name.starts_with("sbet") {
         return Ok(Some(TrajectoryFormat::Sbet));
     }
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let head = &bytes[..bytes.len().min(4096)];
+    // Only the head is looked at (a 1 M-pose file need not be read twice); the length from metadata.
+    let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    let mut bytes = Vec::with_capacity(4096);
+    std::io::Read::read_to_end(&mut std::io::Read::take(&mut file, 4096), &mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    let head = &bytes[..];
     let Ok(text) = std::str::from_utf8(head).or_else(|e| std::str::from_utf8(&head[..e.valid_up_to()])) else {
         return Ok(None);
     };
     if text.chars().any(|c| c.is_control() && !c.is_whitespace()) {
         // Binary: an SBET has no magic, so only a whole number of records hints at one.
-        let sbet_like = !bytes.is_empty() && bytes.len() % SBET_RECORD_BYTES == 0;
+        let sbet_like = file_len > 0 && file_len % SBET_RECORD_BYTES as u64 == 0;
         return Ok(sbet_like.then_some(TrajectoryFormat::Sbet));
     }
     let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());

@@ -6,7 +6,9 @@ use std::path::Path;
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::text::{check_increasing, data_lines, empty_error, line_error, parse_numbers, read_text, write_atomic};
+use super::text::{
+    check_increasing, data_lines, empty_error, line_error, parse_array, parse_numbers, read_text, write_atomic,
+};
 use super::Trajectory;
 use crate::geometry::Pose;
 use crate::{Error, Result};
@@ -37,7 +39,7 @@ pub fn read_kitti_matrices(path: &Path) -> Result<Vec<(DMat3, DVec3)>> {
     let text = read_text(path)?;
     let mut poses = Vec::new();
     for (i, line) in data_lines(&text) {
-        let v = parse_numbers(path, i, line, 12, "row-major 3x4 [R|t]")?;
+        let v: [f64; 12] = parse_array(path, i, line, "row-major 3x4 [R|t]")?;
         let m = checked_matrix(path, i, [[v[0], v[1], v[2]], [v[4], v[5], v[6]], [v[8], v[9], v[10]]])?;
         poses.push((m, DVec3::new(v[3], v[7], v[11])));
     }

@@ -54,6 +54,26 @@ pub(crate) fn parse_numbers(
         .collect()
 }
 
+/// [`parse_numbers`] into a fixed-size array, without allocating (the TUM and KITTI readers parse
+/// millions of lines); the same checks and messages.
+pub(crate) fn parse_array<const N: usize>(path: &Path, line_index: usize, line: &str, what: &str) -> Result<[f64; N]> {
+    let mut out = [0.0; N];
+    let mut count = 0;
+    for field in line.split(|c: char| c.is_whitespace() || c == ',').filter(|f| !f.is_empty()) {
+        if count < N {
+            out[count] = match field.parse::<f64>() {
+                Ok(v) if v.is_finite() => v,
+                _ => return parse_numbers(path, line_index, line, N, what).map(|_| out),
+            };
+        }
+        count += 1;
+    }
+    if count != N {
+        return parse_numbers(path, line_index, line, N, what).map(|_| out);
+    }
+    Ok(out)
+}
+
 /// Error when `time_s` at `record` does not come strictly after `previous_s`.
 pub(crate) fn check_increasing(
     path: &Path,

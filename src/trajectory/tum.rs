@@ -8,7 +8,7 @@ use std::path::Path;
 
 use glam::{DQuat, DVec3};
 
-use super::text::{check_increasing, data_lines, empty_error, line_error, parse_numbers, read_text, write_atomic};
+use super::text::{check_increasing, data_lines, empty_error, line_error, parse_array, read_text, write_atomic};
 use super::Trajectory;
 use crate::geometry::Pose;
 use crate::{Error, Result};
@@ -37,7 +37,7 @@ pub fn read_tum_records(path: &Path) -> Result<(Vec<f64>, Vec<Pose>)> {
     let mut times_s = Vec::new();
     let mut poses = Vec::new();
     for (i, line) in data_lines(&text) {
-        let v = parse_numbers(path, i, line, 8, "timestamp tx ty tz qx qy qz qw")?;
+        let v: [f64; 8] = parse_array(path, i, line, "timestamp tx ty tz qx qy qz qw")?;
         if times_s.last() != Some(&v[0]) {
             check_increasing(path, i as u64, &format!("line {}", i + 1), times_s.last().copied(), v[0])?;
         }

@@ -14,6 +14,7 @@ mod colorize_kitti;
 mod colorize_masks;
 mod demo_cli;
 mod depth_map_backends;
+mod eval_associate;
 mod eval_cli;
 mod eval_four_dof;
 mod eval_kitti_metric;

@@ -7,6 +7,7 @@ use georay::eval::{
     evaluate, read_pose_series, write_aligned_estimate, AlignMode, AssociationOptions, DeltaUnit, EvalOptions,
     EvalSummary, GravityAxis, PoseRelation, RpeOptions,
 };
+use rayon::prelude::*;
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Align {
@@ -155,12 +156,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     let options = options(&args);
-    let reference = read_pose_series(&args.gt, args.ref_times.as_deref())
-        .with_context(|| format!("cannot read the ground truth {}", args.gt.display()))?;
+    // Every file at once: parsing text is most of the time.
+    let (reference, estimates) = rayon::join(
+        || read_pose_series(&args.gt, args.ref_times.as_deref()),
+        || {
+            args.est
+                .par_iter()
+                .map(|path| (path, read_pose_series(path, args.est_times.as_deref())))
+                .collect::<Vec<_>>()
+        },
+    );
+    let reference = reference.with_context(|| format!("cannot read the ground truth {}", args.gt.display()))?;
     let mut summaries = Vec::new();
-    for est_path in &args.est {
-        let estimate = read_pose_series(est_path, args.est_times.as_deref())
-            .with_context(|| format!("cannot read the estimate {}", est_path.display()))?;
+    for (est_path, estimate) in estimates {
+        let estimate = estimate.with_context(|| format!("cannot read the estimate {}", est_path.display()))?;
         let evaluation = evaluate(&reference, &estimate, &options)
             .with_context(|| format!("cannot evaluate {}", est_path.display()))?;
         if let Some(out) = &args.aligned_out {
