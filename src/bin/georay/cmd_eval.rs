@@ -59,7 +59,10 @@ enum Axis {
 file; without times two KITTI files pair by index), EuRoC CSV, SBET, georay CSV. Timed files pair each pose of \
 the shorter file with the nearest time of the other within --t-max-diff (evo's rule). Statistics follow evo \
 (APE error = est^-1 * ref; RPE over consecutive pairs delta apart); the KITTI metric follows the KITTI devkit \
-(segments of 100..800 m starting every 10 frames; t_err in %, r_err in deg/100 m).")]
+(segments of 100..800 m starting every 10 frames; t_err in %, r_err in deg/100 m), on the aligned estimate. \
+Per-axis errors are est - gt along the ground truth's x, y, z; yaw/pitch/roll errors are differences of the \
+Euler angles R = R_gravity(yaw) R_b(pitch) R_a(roll) (a, b the horizontal axes: x, y for gravity z; z, x for \
+gravity y), wrapped to [-180, 180) deg.")]
 pub struct Args {
     /// Ground-truth (reference) trajectory.
     gt: PathBuf,
