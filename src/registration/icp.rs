@@ -43,8 +43,11 @@ pub struct IcpConfig {
     pub min_correspondences: usize,
     /// Point-to-plane needs at least this fraction of target points with a valid normal.
     pub min_valid_normal_fraction: f64,
-    /// Degenerate when `min eigenvalue < degenerate_eigen_ratio * max eigenvalue` of `J^T J`.
+    /// Degenerate when `min eigenvalue < degenerate_eigen_ratio * max eigenvalue` of `J^T J`...
     pub degenerate_eigen_ratio: f64,
+    /// ...or when the translation block of the point-to-plane information `sum n n^T` has
+    /// `min / max eigenvalue` below this (a corridor: floor and two walls leave the axis free).
+    pub degenerate_translation_ratio: f64,
     /// CPU only, speed only: reuse a correspondence while the voxel hash certifies it unchanged
     /// (`correspondence_cache`; identical answers, ~1.8x faster ICP iterations on the real pairs).
     pub reuse_certified_correspondences: bool,
@@ -61,8 +64,22 @@ impl Default for IcpConfig {
             min_correspondences: 10,
             min_valid_normal_fraction: 0.5,
             degenerate_eigen_ratio: 1e-6,
+            degenerate_translation_ratio: 1e-2,
             reuse_certified_correspondences: true,
         }
+    }
+}
+
+impl IcpConfig {
+    /// Every option in its valid range (an invalid one is an error before any work).
+    pub fn validate(&self) -> Result<()> {
+        if let Some(d) = self.huber_delta_m.filter(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(Error::InvalidInput(format!("the Huber threshold must be positive and finite, got {d} m")));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::InvalidInput("at least one ICP iteration is needed".into()));
+        }
+        Ok(())
     }
 }
 
@@ -99,9 +116,10 @@ pub fn icp(
     config: &IcpConfig,
     backend: ResolvedBackend,
 ) -> Result<RegistrationResult> {
+    config.validate()?;
     let run = |sums: &dyn IterationSums| -> Result<RegistrationResult> {
         let descent = descend(source_m, target, sums, target_from_source_init, config)?;
-        summarise(source_m, sums, &descent, config)
+        summarise(source_m, target, sums, &descent, config)
     };
     match backend.kernel_device() {
         Some(ctx) => {
@@ -197,8 +215,13 @@ pub(crate) fn descend(
 /// sums, taken at the pose before the final step, which moved the source by less than the
 /// convergence thresholds (correspondences and `J^T J` change by far less than their meaning);
 /// otherwise one more pass evaluates them at the final pose.
+///
+/// Degeneracy is judged on the point-to-plane information wherever the target has normals (for a
+/// point-to-point run too: one extra pass), since point-to-point rows constrain every translation
+/// equally whatever the geometry.
 pub(crate) fn summarise(
     source_m: &[DVec3],
+    target: &IcpTarget,
     backend: &dyn IterationSums,
     descent: &Descent,
     config: &IcpConfig,
@@ -214,8 +237,23 @@ pub(crate) fn summarise(
             backend.sums(&pose, anchor_m, mode, None)?
         }
     };
-    let (values, _) = symmetric_eigen(&last.jtj());
-    let degenerate = values[0].is_nan() || values[0] <= config.degenerate_eigen_ratio * values[5].max(0.0);
+    let information = match plane || target.valid_normal_fraction() == 0.0 {
+        true => last,
+        false => {
+            let anchor_m = pose.transform_point(centroid(source_m));
+            backend.sums(&pose, anchor_m, Accumulate::Plane, None)?
+        }
+    };
+    let jtj = information.jtj();
+    let (values, _) = symmetric_eigen(&jtj);
+    // Translation block (rows / columns 3..6, metres): its conditioning, unit-free.
+    let block: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| jtj[3 + i][3 + j]));
+    let (t_values, t_vectors) = symmetric_eigen(&block);
+    let translation_condition = if t_values[2] > 0.0 { (t_values[0] / t_values[2]).max(0.0) } else { 0.0 };
+    // NaN counts as degenerate: it fails both `>=` tests.
+    let well_posed = values[0] > config.degenerate_eigen_ratio * values[5].max(0.0)
+        && translation_condition >= config.degenerate_translation_ratio;
+    let degenerate = !well_posed;
     Ok(RegistrationResult {
         target_from_source: pose,
         fitness: last.count as f64 / source_m.len() as f64,
@@ -224,6 +262,8 @@ pub(crate) fn summarise(
         correspondences: last.count,
         converged: descent.converged,
         degeneracy_min_eigenvalue: values[0],
+        translation_condition,
+        weakest_translation_axis: DVec3::from_array(t_vectors[0]),
         degenerate,
         method_used: descent.method,
     })

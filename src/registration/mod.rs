@@ -42,7 +42,14 @@ pub struct RegistrationResult {
     pub converged: bool,
     /// Smallest eigenvalue of `J^T J` at the final pose (twist about the source centroid: rad, m).
     pub degeneracy_min_eigenvalue: f64,
-    /// True when that eigenvalue is below the configured fraction of the largest one.
+    /// `min / max` eigenvalue of the translation block of the point-to-plane information
+    /// `sum n n^T` (1 = every direction equally constrained, 0 = one is free); from the same
+    /// correspondences as the metric's own information for point-to-point when normals exist.
+    pub translation_condition: f64,
+    /// Unit direction of translation least constrained by the geometry (the corridor's axis when
+    /// degenerate).
+    pub weakest_translation_axis: glam::DVec3,
+    /// True when either eigenvalue ratio is below its configured floor (`IcpConfig`).
     pub degenerate: bool,
     /// The metric actually used by the last scale (point-to-plane may have fallen back).
     pub method_used: IcpMethod,

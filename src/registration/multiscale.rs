@@ -63,6 +63,26 @@ impl Default for MultiScaleConfig {
     }
 }
 
+impl MultiScaleConfig {
+    /// Every option in its valid range (an invalid one is an error before any work, never a NaN).
+    pub fn validate(&self) -> Result<()> {
+        let positive = |name: &str, v: f64| match v.is_finite() && v > 0.0 {
+            true => Ok(()),
+            false => Err(Error::InvalidInput(format!("{name} must be positive and finite, got {v}"))),
+        };
+        positive("voxel edge (m)", self.voxel_m)?;
+        positive("correspondence distance per voxel", self.correspondence_per_voxel)?;
+        if self.scales.is_empty() {
+            return Err(Error::InvalidInput("at least one scale is needed".into()));
+        }
+        self.scales.iter().try_for_each(|&s| positive("scale factor", s))?;
+        if let Some(o) = &self.outliers {
+            positive("outlier std ratio", o.std_ratio)?;
+        }
+        self.icp.validate()
+    }
+}
+
 /// Wall-clock seconds spent on one stage.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StageTimings {
@@ -158,16 +178,13 @@ fn finest_clouds(
             _ => Ok(cloud),
         }
     };
-    // The target's normals come out of the outlier pass when both run (one shared k-NN pass).
+    // The target's normals come out of the outlier pass when it runs (one shared k-NN pass), for a
+    // point-to-point run too: the final degeneracy check reads them (`icp::summarise`).
     let clean_target = |cloud: FineCloud| -> Result<FineCloud> {
         match (&config.outliers, plane) {
-            (Some(o), true) => {
+            (Some(o), _) => {
                 let cleaned = remove_outliers_with_normals(&cloud.points_m, o, &config.normals)?;
                 Ok(cloud.keep(&cleaned.kept_indices, Some(cleaned.normals)))
-            }
-            (Some(o), false) => {
-                let kept = statistical_inliers(&cloud.points_m, o)?;
-                Ok(cloud.keep(&kept, None))
             }
             (None, true) => {
                 let normals = estimate_normals(&cloud.points_m, &config.normals)?;
@@ -199,9 +216,7 @@ pub fn register(
             target_m.len()
         )));
     }
-    if config.scales.is_empty() || config.scales.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(Error::InvalidInput(format!("scales must be positive and finite, got {:?}", config.scales)));
-    }
+    config.validate()?;
     let started = Instant::now();
     let mut clock = started;
     let pipeline = gpu.map(IcpReducePipeline::new).transpose()?;
@@ -226,7 +241,7 @@ pub fn register(
         } else {
             let (s, t) = rayon::join(
                 || voxel_downsample_weighted(&fine_source.points_m, Some(&fine_source.counts), voxel_m),
-                || match &fine_target.normals {
+                || match fine_target.normals.as_ref().filter(|_| plane) {
                     Some(n) => {
                         voxel_downsample_with_normals(&fine_target.points_m, Some(&fine_target.counts), n, voxel_m)
                             .map(|d| (d.points_m, d.normals))
@@ -280,7 +295,7 @@ pub fn register(
         pose = descent.target_from_source;
         total_iterations += descent.iterations;
         if k == last_stage {
-            result = Some(summarise(&stage.source_m, backend, &descent, &stage_config)?);
+            result = Some(summarise(&stage.source_m, &stage.target, backend, &descent, &stage_config)?);
         }
         let timing = &mut stage_timings[k];
         timing.icp_s = seconds_since(&mut clock);

@@ -34,6 +34,9 @@ pub struct Args {
     /// Each stage's max correspondence distance, in multiples of that stage's voxel edge.
     #[arg(long, default_value_t = 3.0)]
     correspondence_per_voxel: f64,
+    /// ICP iterations at most, per stage.
+    #[arg(long, default_value_t = 50)]
+    max_iterations: usize,
     /// Huber kernel threshold on the ICP residual, metres (robust to outliers); off if absent.
     #[arg(long)]
     huber_m: Option<f64>,
@@ -48,6 +51,14 @@ pub struct Args {
     /// .ply or .bin by extension), atomically.
     #[arg(long, value_name = "FILE")]
     aligned_out: Option<PathBuf>,
+    /// Exit 0 even when ICP did not converge (the result is printed either way; by default a run that
+    /// did not converge exits non-zero).
+    #[arg(long)]
+    allow_unconverged: bool,
+    /// Exit non-zero when the geometry leaves a direction unconstrained (e.g. a corridor's axis);
+    /// by default that is a warning and `"status": "degenerate"`.
+    #[arg(long)]
+    fail_on_degenerate: bool,
     /// Print a JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -82,7 +93,12 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
     let config = MultiScaleConfig {
         voxel_m: args.voxel_m,
         correspondence_per_voxel: args.correspondence_per_voxel,
-        icp: IcpConfig { method, huber_delta_m: args.huber_m, ..IcpConfig::default() },
+        icp: IcpConfig {
+            method,
+            huber_delta_m: args.huber_m,
+            max_iterations: args.max_iterations,
+            ..IcpConfig::default()
+        },
         outliers: (args.outlier_std > 0.0)
             .then_some(OutlierConfig { std_ratio: args.outlier_std, ..OutlierConfig::default() }),
         ..MultiScaleConfig::default()
@@ -101,6 +117,11 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         georay::io::write_point_cloud(out, &aligned).with_context(|| format!("cannot write {}", out.display()))?;
     }
     let matrix = matrix_text(&result.target_from_source);
+    let status = match (result.converged, result.degenerate) {
+        (false, _) => "not_converged",
+        (true, true) => "degenerate",
+        (true, false) => "ok",
+    };
     if args.json {
         let rows: Vec<Vec<f64>> =
             matrix.lines().map(|l| l.split_whitespace().filter_map(|v| v.parse().ok()).collect()).collect();
@@ -108,7 +129,7 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             "source": args.source, "target": args.target,
             "source_points": source_points, "target_points": target.len(),
             "backend": if backend.kernel_device().is_some() { "gpu" } else { "cpu" },
-            "target_from_source_matrix": rows, "result": result, "elapsed_s": elapsed_s,
+            "status": status, "target_from_source_matrix": rows, "result": result, "elapsed_s": elapsed_s,
             "preprocess_s": timings.preprocess_s, "icp_s": timings.icp_s, "timings": timings,
             "aligned_out": args.aligned_out,
         });
@@ -117,7 +138,8 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         crate::emit(&format!("target_from_source\n{}", matrix.trim_end()))?;
         crate::emit(&format!(
             "method           {:?}\nfitness          {:.4}\ninlier rmse      {:.4} m\niterations       {}\n\
-             correspondences  {}\nconverged        {}\ndegenerate       {} (min eigenvalue {:.3e})\n\
+             correspondences  {}\nconverged        {}\ndegenerate       {} (min eigenvalue {:.3e}, translation \
+             condition {:.3})\n\
              elapsed          {:.3} s (preprocess {:.3} s, ICP {:.3} s)",
             result.method_used,
             result.fitness,
@@ -127,10 +149,35 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             result.converged,
             result.degenerate,
             result.degeneracy_min_eigenvalue,
+            result.translation_condition,
             elapsed_s,
             timings.preprocess_s,
             timings.icp_s
         ))?;
+    }
+    let axis = result.weakest_translation_axis;
+    if result.degenerate {
+        tracing::warn!(
+            "the geometry leaves a direction unconstrained (translation condition {:.2e}; weakest translation \
+             axis ({:.2}, {:.2}, {:.2}) in the target frame): a corridor, tunnel or single plane? The pose along it \
+             is the initial guess's, not a measurement",
+            result.translation_condition,
+            axis.x,
+            axis.y,
+            axis.z
+        );
+    }
+    if !result.converged && !args.allow_unconverged {
+        anyhow::bail!(
+            "ICP did not converge in {} iterations (fitness {:.3}): the clouds may barely overlap or the initial \
+             guess is too far off (try --init, a larger --voxel-m or --correspondence-per-voxel); \
+             --allow-unconverged accepts the result",
+            result.iterations,
+            result.fitness
+        );
+    }
+    if result.degenerate && args.fail_on_degenerate {
+        anyhow::bail!("degenerate registration (--fail-on-degenerate)");
     }
     Ok(())
 }

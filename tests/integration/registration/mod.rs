@@ -16,6 +16,7 @@ use crate::common::shared_data;
 
 mod backends;
 mod cli;
+mod failure;
 mod gpu_icp;
 mod preprocess;
 
