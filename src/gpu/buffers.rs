@@ -58,6 +58,8 @@ pub fn read_buffer(
 pub fn read_mapped(device: &wgpu::Device, staging: &wgpu::Buffer) -> Result<Vec<u8>> {
     let (sender, receiver) = std::sync::mpsc::channel();
     staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        // A send fails only when the receiver is gone, i.e. this function already returned: the
+        // mapping result then has nobody to report to.
         let _ = sender.send(r);
     });
     device

@@ -46,6 +46,7 @@ impl CorrespondenceCache {
     /// Run `f` with the slots of the source points, when the cache is not in use already and has
     /// one slot per source point (else None: the caller searches without it).
     pub fn with_slots<R>(&self, source_points: usize, f: impl FnOnce(&mut [CacheSlot]) -> R) -> Option<R> {
+        // Already borrowed (a nested gather) is not an error: the caller then searches uncached.
         let mut slots = self.slots.try_borrow_mut().ok()?;
         (slots.len() == source_points).then(|| f(&mut slots))
     }

@@ -233,6 +233,7 @@ pub fn register(
     for &scale in &config.scales {
         let voxel_m = config.voxel_m * scale;
         let finest = voxel_m == finest_voxel_m;
+        // A target without normals (`None`) gets an empty list: IcpTarget reads that as "none".
         let (source, (target, normals)) = if finest {
             (
                 fine_source.points_m.clone(),
