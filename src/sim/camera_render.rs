@@ -31,6 +31,11 @@ impl PixelRays {
             .collect();
         Self { width_px: w, height_px: h, rays }
     }
+
+    /// The unit ray of row-major pixel `index`, camera frame (None: no ray or out of range).
+    pub fn ray(&self, index: usize) -> Option<glam::DVec3> {
+        self.rays.get(index).copied().flatten()
+    }
 }
 
 /// Render an RGB8 image of `scene` seen through `rays` at `world_from_camera`: one ray per pixel

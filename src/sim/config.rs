@@ -63,6 +63,11 @@ pub struct SimConfig {
     /// per image (auto-exposure / gain differences between shots), then clamped to 0..255; the gains
     /// are written to ground_truth/image_exposure.csv. 0 = every image at gain 1.
     pub image_exposure_sigma: f64,
+    /// Write a per-pixel surface-id image beside each camera image (ground_truth/surface_ids/<camera>/
+    /// <image>.png, 16-bit object ids, 65535 = sky): exact visibility truth for colorization.
+    /// Off by default (and then left out of config.json, so default outputs stay as they were).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub surface_ids: bool,
     /// Write a KITTI-format scan sequence (velodyne .bin + poses + calib) of the first LiDAR.
     pub kitti_sequence: bool,
     /// Geodetic origin of the local ENU world (SBET output), degrees and metres.
@@ -90,6 +95,7 @@ impl Default for SimConfig {
             imu_rate_hz: 200.0,
             camera_boresight_error_deg: 0.0,
             image_exposure_sigma: 0.0,
+            surface_ids: false,
             kitti_sequence: true,
             origin_lat_lon_h: [45.0, 7.0, 250.0],
             start_time_s: 302_400.0,

@@ -15,6 +15,7 @@ use super::outputs::{
     kitti_chunk, local_enu, revolution_chunks, sbet_records, small_rotation, write_json, write_kitti_odometry_calib,
 };
 use super::rig::SimCamera;
+use super::surface_ids::{render_surface_ids, write_surface_ids};
 use super::world::{build_world, World};
 use crate::geometry::Pose;
 use crate::io::{write_atomically, write_kitti_bin, ExtraFieldSpec, ExtraType, LasWriteOptions, LasWriter};
@@ -143,12 +144,20 @@ fn write_cameras(
     for (camera_index, cam) in world.cameras.iter().enumerate() {
         let dir = out_dir.join("cameras").join(&cam.name);
         create_dir(&dir)?;
+        let ids_dir = out_dir.join("ground_truth/surface_ids").join(&cam.name);
+        if cfg.surface_ids {
+            create_dir(&ids_dir)?;
+        }
         let mut times = Vec::new();
         let rays = PixelRays::new(&cam.camera);
         for (k, t) in image_times(world, cam).into_iter().enumerate() {
             let world_from_camera = world.motion.world_from_body(t) * cam.mounting.body_from_sensor();
             let mut img = render_image(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m);
             let name = format!("{k:06}.png");
+            if cfg.surface_ids {
+                let ids = render_surface_ids(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m)?;
+                write_surface_ids(&ids_dir.join(&name), &ids)?;
+            }
             let gain = image_exposure_gain(cfg, camera_index, k);
             if gain != 1.0 {
                 for v in img.iter_mut() {

@@ -15,6 +15,7 @@ pub mod primitives;
 pub mod registration_truth;
 pub mod rig;
 pub mod scene;
+pub mod surface_ids;
 pub mod truth;
 pub mod world;
 

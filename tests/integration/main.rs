@@ -34,6 +34,7 @@ mod qc_backproject;
 mod qc_snapshots;
 mod registration;
 mod shader_validation;
+mod sim_surface_ids;
 mod sim_world;
 mod splat_depth_index_backends;
 mod trajectory_readers;

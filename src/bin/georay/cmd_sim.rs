@@ -44,6 +44,11 @@ pub struct Args {
     /// Turn IMU noise off.
     #[arg(long)]
     no_imu_noise: bool,
+    /// Also write a per-pixel surface-id image beside each camera image
+    /// (ground_truth/surface_ids/<camera>/<image>.png, 16-bit scene object ids, 65535 = sky), the
+    /// exact truth of which surface each pixel shows (colorization quality benchmark).
+    #[arg(long)]
+    surface_ids: bool,
     /// Do not write the KITTI-format scan sequence.
     #[arg(long)]
     no_kitti: bool,
@@ -78,6 +83,7 @@ impl Args {
             image_exposure_sigma: self.exposure_sigma,
             imu_noise: !self.no_imu_noise,
             kitti_sequence: !self.no_kitti,
+            surface_ids: self.surface_ids,
             days_after_planting: self.days_after_planting,
             plots_platform: self.platform,
             ..SimConfig::default()
