@@ -1,13 +1,16 @@
 //! Streaming colorization: LAS/LAZ in, per image depth-tested bilinear colour, LAS/LAZ out with RGB.
 //!
 //! Per chunk of points (bounded memory whatever the corridor length): candidate images by time
-//! window, then per image (ascending id) project the chunk and its neighbours, splat their depth map,
-//! and run `visibility_sample` (GPU kernel or CPU twin, see [`super::visibility`]): the chunk's
-//! points in view, unmasked and not behind the map (DepthTolerance) get the bilinear colour, which
-//! feeds [`PointColor`] under the policy on the CPU. Occluders scanned in the previous or
-//! next chunk count, as the depth map is built from all three.
+//! window, then per image (ascending id) project the chunk and run `visibility_sample` (GPU kernel
+//! or CPU twin, see [`super::visibility`]) against the image's depth map: the points within
+//! `time_window_s` of the image, in view, unmasked and not behind the map (DepthTolerance) get the
+//! bilinear colour, which feeds [`PointColor`] under the policy on the CPU. Each image's depth map
+//! is built once, from every point scanned within `occluder_window_s` of it (read ahead and kept
+//! behind in [`super::colorize_occluders`]), so for time-ordered input the answer does not depend
+//! on the chunk size or thread count. Input without GPS times falls back to the chunk and its two
+//! neighbours as occluders (then the chunk size matters).
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, VecDeque};
 use std::path::Path;
 use std::time::Instant;
 
@@ -16,9 +19,10 @@ use serde::Serialize;
 
 use super::colorize_blend::{ColorPolicy, Observation, PointColor};
 use super::colorize_images::ImageCache;
+use super::colorize_occluders::{droppable, project_occluders, read_ahead_done, BufferedChunk, DepthCache};
 use super::depth_map::{BinnedPoints, DepthTolerance, ImageView};
 use super::image_catalog::ImageCatalog;
-use super::visibility::{sample_image, DeviceImages, SamplingBackend, SamplingOptions, SamplingPipelines};
+use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
 use crate::gpu::{GpuContext, ResolvedBackend};
 use crate::io::{
     open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
@@ -39,8 +43,10 @@ pub struct ColorizeOptions {
     pub policy: ColorPolicy,
     /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
     pub chunk_points: usize,
-    /// Images within this many seconds of a chunk's time span are candidates.
+    /// Images within this many seconds of a point's time may colour it.
     pub time_window_s: f64,
+    /// An image's depth map holds every point scanned within this many seconds of it.
+    pub occluder_window_s: f64,
     /// Depth-map splat radius: each point covers (2r+1)^2 pixels so sparse scan lines close up.
     pub splat_radius_px: u32,
     /// How far behind the depth map a point may be and still be seen.
@@ -57,6 +63,7 @@ impl Default for ColorizeOptions {
             policy: ColorPolicy::default(),
             chunk_points: 1 << 20,
             time_window_s: 2.0,
+            occluder_window_s: 2.0,
             splat_radius_px: 3,
             depth_tolerance: DepthTolerance::default(),
             depth_test: true,
@@ -109,8 +116,11 @@ pub fn colorize_file(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
     let started = Instant::now();
-    if options.chunk_points == 0 || options.time_window_s.is_nan() || options.time_window_s < 0.0 {
-        return Err(Error::InvalidInput("chunk_points must be > 0 and time_window_s >= 0".into()));
+    let windows_ok = [options.time_window_s, options.occluder_window_s].iter().all(|w| w.is_finite() && *w >= 0.0);
+    if options.chunk_points == 0 || !windows_ok {
+        return Err(Error::InvalidInput(
+            "chunk_points must be > 0, time_window_s and occluder_window_s finite and >= 0".into(),
+        ));
     }
     let trajectory = super::sensors::project_trajectory(project)?;
     let catalogue = ImageCatalog::for_colorize(project, &trajectory)?;
@@ -119,7 +129,15 @@ pub fn colorize_file(
     let gpu = ctx.zip(pipelines.as_ref());
     let mut reader = open_point_cloud(input)?;
     let total = reader.point_count();
+    // LAS input keeps its scale and offset: coordinates round-trip exactly and the header does not
+    // depend on the first chunk (other inputs take the first chunk's minimum).
+    let (scale_m, offset_m) = match reader.las_info() {
+        Some(info) => (info.scale_m, Some(info.offset_m)),
+        None => (LasWriteOptions::default().scale_m, None),
+    };
     let write_options = LasWriteOptions {
+        scale_m,
+        offset_m,
         gps_time_type: reader.las_info().map(|i| i.gps_time_type).unwrap_or(LasWriteOptions::default().gps_time_type),
         extra_fields: vec![
             ExtraFieldSpec {
@@ -140,6 +158,7 @@ pub fn colorize_file(
         catalogue: &catalogue,
         cache: ImageCache::default(),
         device_images: DeviceImages::default(),
+        depth_maps: DepthCache::default(),
         options,
         gpu,
         used: BTreeSet::new(),
@@ -147,23 +166,28 @@ pub fn colorize_file(
     };
     run.summary.images_outside_trajectory = catalogue.images_outside_trajectory as u64;
     run.summary.images_in_project = catalogue.images.len() as u64 + run.summary.images_outside_trajectory;
-    // Each chunk is binned once and serves as context for its neighbours.
-    let mut prev: Option<BinnedPoints> = None;
-    let mut cur = reader.next_chunk(options.chunk_points)?.map(|c| {
-        let b = BinnedPoints::new(&c.positions_m);
-        (c, b)
-    });
-    while let Some((chunk, binned)) = cur {
-        let next = reader.next_chunk(options.chunk_points)?.map(|c| {
-            let b = BinnedPoints::new(&c.positions_m);
-            (c, b)
-        });
-        let colored = run.color_chunk(prev.as_ref(), &chunk, &binned, next.as_ref().map(|n| &n.1))?;
+    // Chunks read but not yet written, and every read chunk some later image may need as occluders.
+    let (mut pending, mut context) = (VecDeque::<PointChunk>::new(), VecDeque::<BufferedChunk>::new());
+    let ahead_s = options.time_window_s + options.occluder_window_s;
+    let mut eof = false;
+    loop {
+        while !eof && (pending.is_empty() || !read_ahead_done(&context, context.len() - pending.len(), ahead_s)) {
+            match reader.next_chunk(options.chunk_points)? {
+                Some(chunk) => {
+                    context.push_back(BufferedChunk::new(&chunk));
+                    pending.push_back(chunk);
+                }
+                None => eof = true,
+            }
+        }
+        let at = context.len() - pending.len();
+        let Some(chunk) = pending.pop_front() else { break };
+        let colored = run.color_chunk(&context, at, &chunk)?;
         writer.write_chunk(&colored)?;
         run.summary.points_in += chunk.len() as u64;
         progress(run.summary.points_in, total);
-        prev = Some(binned);
-        cur = next;
+        let drop = droppable(&context, at + 1, ahead_s).min(at + 1);
+        context.drain(..drop);
     }
     writer.finish()?;
     let mut s = run.summary;
@@ -184,6 +208,8 @@ struct Run<'a> {
     cache: ImageCache,
     /// GPU copies of the cached images (empty on the CPU backend).
     device_images: DeviceImages,
+    /// Each image's depth map, built once while it is a candidate.
+    depth_maps: DepthCache,
     options: &'a ColorizeOptions,
     gpu: Option<(&'a GpuContext, &'a SamplingPipelines)>,
     used: BTreeSet<u32>,
@@ -209,25 +235,14 @@ fn bin_jobs<'c>(
     jobs
 }
 
-fn time_span_s(chunk: &PointChunk) -> Option<(f64, f64)> {
-    let times = chunk.gps_time_s.as_ref()?;
-    let (lo, hi) = times
-        .iter()
-        .filter(|t| t.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
-    (lo <= hi).then_some((lo, hi))
-}
-
 impl Run<'_> {
-    fn color_chunk(
-        &mut self,
-        prev: Option<&BinnedPoints>,
-        cur: &PointChunk,
-        binned: &BinnedPoints,
-        next: Option<&BinnedPoints>,
-    ) -> Result<PointChunk> {
+    /// Colour `cur`, which is `context[at]`; the rest of `context` is occluder context.
+    fn color_chunk(&mut self, context: &VecDeque<BufferedChunk>, at: usize, cur: &PointChunk) -> Result<PointChunk> {
         self.summary.chunks += 1;
-        let span = time_span_s(cur);
+        let Some(buffered) = context.get(at) else {
+            return Err(Error::InvalidInput(format!("chunk {at} is not buffered")));
+        };
+        let (binned, span) = (&buffered.binned, buffered.span_s);
         let candidates = self.catalogue.candidates(span, self.options.time_window_s);
         if candidates.is_empty() {
             self.summary.chunks_without_images += 1;
@@ -235,16 +250,16 @@ impl Run<'_> {
         }
         self.cache.retain(&candidates);
         self.device_images.retain(&candidates);
+        self.depth_maps.retain(&candidates);
+        if span.is_none() {
+            // Without times the occluders are this chunk and its neighbours: maps are per chunk.
+            self.depth_maps.clear();
+        }
         // Colours in `binned` order; scattered back to the chunk's order at the end.
         let mut sorted_colors = vec![PointColor::default(); cur.len()];
         let o = self.options;
-        let sampling = SamplingOptions {
-            depth_test: o.depth_test,
-            splat_radius_px: o.splat_radius_px,
-            tolerance: o.depth_tolerance,
-        };
         let (mut scratch, mut projected) = (Vec::new(), Vec::new());
-        let times = cur.gps_time_s.as_deref();
+        let times = buffered.times_s.as_deref();
         for id in candidates {
             let Some(im) = self.catalogue.images.get(id as usize) else { continue };
             let camera = &self.catalogue.cameras[im.camera_index].camera;
@@ -257,13 +272,6 @@ impl Run<'_> {
                 continue;
             }
             let Some(img) = self.cache.get(self.catalogue, id, o.normalize_exposure) else { continue };
-            // The depth map also holds the neighbour chunks' points (occluders scanned before/after).
-            let cur_len = projected.len();
-            if o.depth_test {
-                for neighbour in [prev, next].into_iter().flatten() {
-                    view.project_bins(project_gpu, neighbour, &mut scratch, &mut projected)?;
-                }
-            }
             let backend = match self.gpu {
                 Some((ctx, pipelines)) => {
                     let image = self.device_images.get_or_upload(ctx, pipelines, id, img)?;
@@ -271,8 +279,23 @@ impl Run<'_> {
                 }
                 None => SamplingBackend::Cpu,
             };
-            let samples = sample_image(backend, camera, img, &projected, cur_len, &sampling)?;
-            projected.truncate(cur_len);
+            let depth = if o.depth_test {
+                Some(self.depth_maps.get_or_build(id, || {
+                    let mut occluders = Vec::new();
+                    let (t, w) = (im.trajectory_time_s, o.occluder_window_s);
+                    let chunks = context.range(at.saturating_sub(1)..context.len().min(at + 2));
+                    match span {
+                        Some(_) => {
+                            project_occluders(&view, project_gpu, context.iter(), t, w, &mut scratch, &mut occluders)?
+                        }
+                        None => project_occluders(&view, project_gpu, chunks, t, w, &mut scratch, &mut occluders)?,
+                    }
+                    splat_view_depth(backend, camera, &occluders, o.splat_radius_px)
+                })?)
+            } else {
+                None
+            };
+            let samples = sample_view(backend, camera, img, &projected, depth, &o.depth_tolerance)?;
             let jobs = bin_jobs(&mut sorted_colors, binned, &kept);
             let (tests, seen) = jobs
                 .into_par_iter()
@@ -281,16 +304,20 @@ impl Run<'_> {
                     let samples = &samples[offset..offset + colors.len()];
                     let mut counts = (0u64, 0u64);
                     for (k, ((pc, p), sample)) in colors.iter_mut().zip(proj).zip(samples).enumerate() {
-                        counts.0 += u64::from(p.code == 0);
+                        let j = start + k;
+                        let time_gap_s = times.map(|t| (t[j] - im.trajectory_time_s).abs());
+                        // Per point, not per chunk, so the chunking does not change the candidates.
+                        if p.code != 0 || time_gap_s.is_some_and(|g| g.is_nan() || g > o.time_window_s) {
+                            continue;
+                        }
+                        counts.0 += 1;
                         if sample.status != STATUS_VISIBLE {
                             continue;
                         }
                         counts.1 += 1;
-                        let j = start + k;
                         let in_camera = im.camera_from_world.transform_point(binned.positions_m[j]);
                         let range_m = in_camera.length();
                         let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
-                        let time_gap_s = times.map(|t| (t[binned.order[j]] - im.trajectory_time_s).abs());
                         let rgb = sample.rgb;
                         pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
                     }

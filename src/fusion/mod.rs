@@ -6,6 +6,7 @@ pub mod camera_mask;
 pub mod colorize;
 pub mod colorize_blend;
 pub mod colorize_images;
+pub mod colorize_occluders;
 pub mod depth_map;
 pub mod image_catalog;
 pub mod intersect;

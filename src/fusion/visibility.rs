@@ -10,7 +10,6 @@ use crate::cpu;
 use crate::gpu::GpuContext;
 use crate::kernels::project_points::ProjectedPoint;
 use crate::kernels::splat_depth::SplatDepthPipeline;
-use crate::kernels::splat_depth_index::{SplatDepthIndexPipeline, SplatIndexParams};
 use crate::kernels::visibility_sample::{VisibilityParams, VisibilitySample, VisibilitySamplePipeline};
 use crate::{Error, Result};
 
@@ -20,21 +19,12 @@ pub struct SamplingPipelines {
     pub splat: SplatDepthPipeline,
     /// Visibility test + bilinear sample.
     pub visibility: VisibilitySamplePipeline,
-    /// The u64 depth|index splat, where the adapter has 64-bit atomic min (else the u32 splat runs).
-    pub splat_index: Option<SplatDepthIndexPipeline>,
 }
 
 impl SamplingPipelines {
     /// Compile every kernel on `ctx`.
     pub fn new(ctx: &GpuContext) -> Result<Self> {
-        let splat_index = match SplatDepthIndexPipeline::new(ctx) {
-            Ok(p) => Some(p),
-            Err(e) => {
-                tracing::debug!(error = %e, "u64 depth|index splat unavailable; the u32 splat runs");
-                None
-            }
-        };
-        Ok(Self { splat: SplatDepthPipeline::new(ctx)?, visibility: VisibilitySamplePipeline::new(ctx)?, splat_index })
+        Ok(Self { splat: SplatDepthPipeline::new(ctx)?, visibility: VisibilitySamplePipeline::new(ctx)? })
     }
 }
 
@@ -79,7 +69,7 @@ impl DeviceImages {
     }
 }
 
-/// Where [`sample_image`] runs: the GPU with the image's device copy, or the CPU twins.
+/// Where [`sample_view`] runs: the GPU with the image's device copy, or the CPU twins.
 #[derive(Clone, Copy)]
 pub enum SamplingBackend<'a> {
     /// Kernels on `ctx`; `image` is the uploaded copy of the image being sampled.
@@ -88,78 +78,71 @@ pub enum SamplingBackend<'a> {
     Cpu,
 }
 
-/// Per-image sampling settings.
-#[derive(Debug, Clone, Copy)]
-pub struct SamplingOptions {
-    /// Test against a depth map of `projected` (all of it: tested points and occluder context).
-    pub depth_test: bool,
-    /// Depth-map splat radius, pixels.
-    pub splat_radius_px: u32,
-    /// How far behind the depth map a point may lie.
-    pub tolerance: DepthTolerance,
+/// One image's depth map, where the sampling runs: a device buffer or the CPU twin's bits, both
+/// `splat_depth`'s u32 depth bits (bit-identical for identical input).
+#[derive(Debug)]
+pub enum ViewDepth {
+    /// On the device (read by `visibility_sample` in place).
+    Gpu(wgpu::Buffer),
+    /// Row-major depth bits ([`crate::kernels::splat_depth::EMPTY_DEPTH_BITS`] = no point).
+    Cpu(Vec<u32>),
 }
 
-/// Test and sample the first `tested_len` points of `projected` (this camera's projections)
-/// against `image`; the depth map, when tested, is splatted from all of `projected`. One
-/// [`VisibilitySample`] per tested point, in order; GPU and CPU give the same codes and RGB within
-/// f32 rounding.
-pub fn sample_image(
+/// The depth map of `projected` (this camera's projections; any order: the splat is a minimum).
+pub fn splat_view_depth(
+    backend: SamplingBackend<'_>,
+    camera: &Camera,
+    projected: &[ProjectedPoint],
+    splat_radius_px: u32,
+) -> Result<ViewDepth> {
+    check_splat_inputs(camera, splat_radius_px)?;
+    match backend {
+        SamplingBackend::Gpu { ctx, pipelines, .. } => {
+            let splat = splat_params(camera, splat_radius_px);
+            Ok(ViewDepth::Gpu(pipelines.splat.splat_to_buffer(ctx, &splat, projected)?))
+        }
+        SamplingBackend::Cpu => Ok(ViewDepth::Cpu(splat_projected_cpu_bits(camera, projected, splat_radius_px)?)),
+    }
+}
+
+/// Test and sample `tested` (this camera's projections) against `image` and, when given, its
+/// depth map (None = no occlusion test). One [`VisibilitySample`] per point, in order; GPU and CPU
+/// give the same codes and RGB within f32 rounding.
+pub fn sample_view(
     backend: SamplingBackend<'_>,
     camera: &Camera,
     image: &LoadedImage,
-    projected: &[ProjectedPoint],
-    tested_len: usize,
-    options: &SamplingOptions,
+    tested: &[ProjectedPoint],
+    depth: Option<&ViewDepth>,
+    tolerance: &DepthTolerance,
 ) -> Result<Vec<VisibilitySample>> {
-    if (image.width_px, image.height_px) != (camera.width_px, camera.height_px) || tested_len > projected.len() {
+    if (image.width_px, image.height_px) != (camera.width_px, camera.height_px) {
         return Err(Error::InvalidInput(format!(
-            "image {}x{} px for a {}x{} px camera, {tested_len} of {} points tested",
-            image.width_px,
-            image.height_px,
-            camera.width_px,
-            camera.height_px,
-            projected.len()
+            "image {}x{} px for a {}x{} px camera",
+            image.width_px, image.height_px, camera.width_px, camera.height_px
         )));
     }
-    let mut params = visibility_params(image, &options.tolerance, options.depth_test);
-    let tested = &projected[..tested_len];
-    match backend {
-        SamplingBackend::Gpu { ctx, pipelines, image: image_buffer } => {
-            let depth = if options.depth_test {
-                check_splat_inputs(camera, options.splat_radius_px)?;
-                let splat = splat_params(camera, options.splat_radius_px);
-                // The u64 depth|index map where the adapter has 64-bit atomics and it fits a binding:
-                // its depth half equals the u32 map bit for bit (tests/integration/splat_depth_index_backends.rs).
-                match &pipelines.splat_index {
-                    Some(index) if index.fits(camera.width_px, camera.height_px) => {
-                        let keyed = SplatIndexParams {
-                            width_px: splat.width_px,
-                            height_px: splat.height_px,
-                            splat_radius_px: splat.splat_radius_px,
-                            point_count: 0,
-                            first_index: 0,
-                            _pad: [0; 3],
-                        };
-                        params.depth_words_per_pixel = 2;
-                        Some(index.splat_to_buffer(ctx, &keyed, projected)?)
-                    }
-                    _ => Some(pipelines.splat.splat_to_buffer(ctx, &splat, projected)?),
-                }
-            } else {
-                None
-            };
-            pipelines.visibility.dispatch(ctx, &params, tested, depth.as_ref(), image_buffer)
+    let params = visibility_params(image, tolerance, depth.is_some());
+    match (backend, depth) {
+        (SamplingBackend::Gpu { ctx, pipelines, image: image_buffer }, Some(ViewDepth::Gpu(d))) => {
+            pipelines.visibility.dispatch(ctx, &params, tested, Some(d), image_buffer)
         }
-        SamplingBackend::Cpu => {
-            let depth_bits = if options.depth_test {
-                splat_projected_cpu_bits(camera, projected, options.splat_radius_px)?
-            } else {
-                Vec::new()
+        (SamplingBackend::Gpu { ctx, pipelines, image: image_buffer }, None) => {
+            pipelines.visibility.dispatch(ctx, &params, tested, None, image_buffer)
+        }
+        (SamplingBackend::Cpu, depth) => {
+            let bits = match depth {
+                Some(ViewDepth::Cpu(bits)) => bits.as_slice(),
+                Some(ViewDepth::Gpu(_)) => return Err(Error::InvalidInput("device depth map for the CPU path".into())),
+                None => &[],
             };
             let unset = VisibilitySample { rgb: [f32::NAN; 3], status: u32::MAX };
-            let mut samples = vec![unset; tested_len];
-            cpu::visibility_sample::visibility_sample(&params, tested, &depth_bits, &image.rgba, &mut samples);
+            let mut samples = vec![unset; tested.len()];
+            cpu::visibility_sample::visibility_sample(&params, tested, bits, &image.rgba, &mut samples);
             Ok(samples)
+        }
+        (SamplingBackend::Gpu { .. }, Some(ViewDepth::Cpu(_))) => {
+            Err(Error::InvalidInput("host depth map for the GPU path".into()))
         }
     }
 }

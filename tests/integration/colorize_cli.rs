@@ -25,9 +25,6 @@ pub(crate) const UNCOLORED: u32 = u32::MAX;
 /// Measured 37 % of the corridor's points coloured (the rest is out of every camera's view or
 /// hidden); a floor well under it.
 const MIN_COLORED_FRACTION: f64 = 0.2;
-/// With 5000-point chunks, points that gain a view because an occluder lies beyond the neighbour
-/// chunks (measured 0.12 of the decimated corridor's points; 0 with one chunk).
-const MAX_SMALL_CHUNK_EXTRA_VIEWS: f64 = 0.2;
 
 // ---------------------------------------------------------------- helpers
 
@@ -249,42 +246,23 @@ fn colorize_cli_every_policy_gives_valid_output_with_the_same_visibility() {
     }
 }
 
-/// Streaming: the depth map of a chunk holds its own points and its neighbours' only, so with small
-/// chunks an occluder scanned more than a chunk away is missing from the map. With the candidate
-/// images made the same (a time window spanning the whole drive), small chunks can therefore only
-/// ADD views: per point view_count(small) >= view_count(one chunk), and where the view counts are
-/// equal the set of seeing images is the same, so colour and image id are identical.
+/// Streaming does not change the answer: each image's depth map holds every point scanned within
+/// the occluder window of it and each point's candidate images are chosen per point, so 5000-point
+/// chunks give the same bytes as one chunk (tests/integration/colorize_chunking.rs checks thread
+/// counts and the GPU).
 #[test]
-fn colorize_cli_small_chunks_only_add_views_missing_far_occluders() {
+fn colorize_cli_chunk_size_does_not_change_the_output_bytes() {
     let dir = sim_copy();
     let project = dir.path().join("project.toml");
     let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
-    let all = ["--time-window-s", "1000"];
-    let (one_summary, one) = colorize(&project, &dir.path().join("one.laz"), &all);
-    let (small_summary, small) =
-        colorize(&project, &dir.path().join("small.laz"), &["--time-window-s", "1000", "--chunk-points", "5000"]);
+    let (one_path, small_path) = (dir.path().join("one.laz"), dir.path().join("small.laz"));
+    let (one_summary, _) = colorize(&project, &one_path, &[]);
+    let (small_summary, small) = colorize(&project, &small_path, &["--chunk-points", "5000"]);
     check_output(&small_summary, &small, &input, SIM_IMAGES);
     assert_eq!(n(&one_summary, "chunks"), 1);
     assert_eq!(n(&small_summary, "chunks"), input.len().div_ceil(5000) as u64);
-    let (mut same, mut more) = (0usize, 0usize);
-    for i in 0..input.len() {
-        assert!(small.view_count[i] >= one.view_count[i], "point {i}: small chunks lost a view");
-        if small.view_count[i] == one.view_count[i] {
-            assert_eq!(small.image_id[i], one.image_id[i], "point {i}: same views, other image");
-            assert_eq!(small.rgb[i], one.rgb[i], "point {i}: same views, other colour");
-            same += 1;
-        } else {
-            more += 1;
-        }
-    }
-    let more_fraction = more as f64 / input.len() as f64;
-    eprintln!("chunk 5000 vs one chunk: {same} points identical, {more} ({more_fraction:.4}) with extra views");
-    // Measured 0.12 with 5000-point chunks of the decimated corridor (~0.2 s of scan each).
-    assert!(more_fraction < MAX_SMALL_CHUNK_EXTRA_VIEWS, "{more_fraction:.3} of the points gained views");
-    // Default window: the 5000-point chunks still colour (close to) as many points.
-    let (d_summary, d_small) = colorize(&project, &dir.path().join("d_small.laz"), &["--chunk-points", "5000"]);
-    check_output(&d_summary, &d_small, &input, SIM_IMAGES);
-    assert_eq!(n(&d_summary, "chunks_without_images"), 0);
+    assert_eq!(n(&small_summary, "chunks_without_images"), 0);
+    assert!(std::fs::read(&one_path).unwrap() == std::fs::read(&small_path).unwrap(), "chunk size changed the output");
 }
 
 // ---------------------------------------------------------------- 3: bad input

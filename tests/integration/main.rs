@@ -9,6 +9,7 @@ mod camera_models;
 mod camera_opencv;
 mod colorize;
 mod colorize_backends;
+mod colorize_chunking;
 mod colorize_cli;
 mod colorize_exposure;
 mod colorize_gpu_vs_cpu;

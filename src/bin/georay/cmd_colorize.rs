@@ -31,6 +31,9 @@ pub struct Args {
     /// Images within this many seconds of a chunk's time span are candidates.
     #[arg(long, default_value_t = 2.0)]
     time_window_s: f64,
+    /// Each image's depth map holds every point scanned within this many seconds of it (occluders).
+    #[arg(long, default_value_t = 2.0)]
+    occluder_window_s: f64,
     /// Depth-map splat radius in pixels (closes gaps between sparse scan lines).
     #[arg(long, default_value_t = 3)]
     splat_radius_px: u32,
@@ -60,6 +63,7 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         policy: args.policy,
         chunk_points: args.chunk_points,
         time_window_s: args.time_window_s,
+        occluder_window_s: args.occluder_window_s,
         splat_radius_px: args.splat_radius_px,
         depth_test: !args.no_depth_test,
         normalize_exposure: args.normalize_exposure,

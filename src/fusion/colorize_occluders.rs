@@ -1,0 +1,120 @@
+//! Chunk-independent occluders for colorization: a time-ordered buffer of binned chunks from which
+//! each image's depth map is built once, from every point scanned within a window of its time.
+
+use std::collections::{BTreeMap, VecDeque};
+
+use super::depth_map::{BinnedPoints, ImageView};
+use super::visibility::ViewDepth;
+use crate::gpu::GpuContext;
+use crate::io::PointChunk;
+use crate::kernels::project_points::{ProjectPointsPipeline, ProjectedPoint};
+use crate::Result;
+
+/// Projection code given to buffered points outside an image's occluder window (not splatted).
+const OUTSIDE_WINDOW_CODE: u32 = u32::MAX;
+
+/// One read chunk as occluder context: its points binned, their times in the same order.
+#[derive(Debug)]
+pub struct BufferedChunk {
+    pub binned: BinnedPoints,
+    /// GPS times in `binned` order (None: the input has none).
+    pub times_s: Option<Vec<f64>>,
+    /// Earliest and latest finite time.
+    pub span_s: Option<(f64, f64)>,
+}
+
+impl BufferedChunk {
+    /// Bin `chunk`'s points and keep their times.
+    pub fn new(chunk: &PointChunk) -> Self {
+        let binned = BinnedPoints::new(&chunk.positions_m);
+        let times_s = chunk.gps_time_s.as_ref().map(|t| binned.order.iter().map(|&i| t[i]).collect::<Vec<f64>>());
+        let span_s = times_s.as_deref().and_then(time_span_s);
+        Self { binned, times_s, span_s }
+    }
+}
+
+/// Earliest and latest finite time of `times_s` (None when there is none).
+pub fn time_span_s(times_s: &[f64]) -> Option<(f64, f64)> {
+    let (lo, hi) = times_s
+        .iter()
+        .filter(|t| t.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Whether the buffer `chunks` (read so far) holds every point chunk `at` may need: for a chunk
+/// with times, until a read chunk starts after `at`'s end + `ahead_s` (time-ordered input); without
+/// times, one chunk after it.
+pub fn read_ahead_done(chunks: &VecDeque<BufferedChunk>, at: usize, ahead_s: f64) -> bool {
+    match chunks.get(at).and_then(|c| c.span_s) {
+        Some((_, hi)) => chunks.back().and_then(|c| c.span_s).is_some_and(|(lo, _)| lo > hi + ahead_s),
+        None => chunks.len() > at + 1,
+    }
+}
+
+/// How many chunks at the front of `chunks` no chunk from `next` on needs (see [`read_ahead_done`]).
+pub fn droppable(chunks: &VecDeque<BufferedChunk>, next: usize, ahead_s: f64) -> usize {
+    match chunks.get(next).and_then(|c| c.span_s) {
+        Some((lo, _)) => {
+            chunks.iter().take(next).take_while(|c| c.span_s.is_some_and(|(_, hi)| hi < lo - ahead_s)).count()
+        }
+        None => next.saturating_sub(1),
+    }
+}
+
+/// Project the points of `chunks` that an image taken at `image_time_s` counts as occluders
+/// (those within `window_s` of it; every point where either has no time) into `out`.
+pub fn project_occluders<'a>(
+    view: &ImageView,
+    gpu: Option<(&GpuContext, &ProjectPointsPipeline)>,
+    chunks: impl Iterator<Item = &'a BufferedChunk>,
+    image_time_s: f64,
+    window_s: f64,
+    scratch: &mut Vec<f32>,
+    out: &mut Vec<ProjectedPoint>,
+) -> Result<()> {
+    let outside = |t: f64| (t - image_time_s).is_nan() || (t - image_time_s).abs() > window_s;
+    for chunk in chunks {
+        if chunk.span_s.is_some_and(|(lo, hi)| lo > image_time_s + window_s || hi < image_time_s - window_s) {
+            continue;
+        }
+        let kept = view.project_bins(gpu, &chunk.binned, scratch, out)?;
+        let Some(times) = &chunk.times_s else { continue };
+        for (bin_index, offset) in kept {
+            let Some(bin) = chunk.binned.bins.get(bin_index) else { continue };
+            let (t, p) = (times.get(bin.start..bin.end).unwrap_or_default(), out.get_mut(offset..).unwrap_or_default());
+            for (p, &t) in p.iter_mut().zip(t) {
+                if outside(t) {
+                    p.code = OUTSIDE_WINDOW_CODE;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Depth maps of the images in use, each built once and dropped with its time window.
+#[derive(Debug, Default)]
+pub struct DepthCache {
+    maps: BTreeMap<u32, ViewDepth>,
+}
+
+impl DepthCache {
+    /// Image `id`'s map, built by `build` on first use.
+    pub fn get_or_build(&mut self, id: u32, build: impl FnOnce() -> Result<ViewDepth>) -> Result<&ViewDepth> {
+        if let std::collections::btree_map::Entry::Vacant(slot) = self.maps.entry(id) {
+            slot.insert(build()?);
+        }
+        self.maps.get(&id).ok_or_else(|| crate::Error::InvalidInput(format!("depth map {id} lost")))
+    }
+
+    /// Drop the maps whose id is not in `keep` (sorted ascending).
+    pub fn retain(&mut self, keep: &[u32]) {
+        self.maps.retain(|id, _| keep.binary_search(id).is_ok());
+    }
+
+    /// Drop every map.
+    pub fn clear(&mut self) {
+        self.maps.clear();
+    }
+}
