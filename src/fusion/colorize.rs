@@ -116,10 +116,11 @@ pub fn colorize_file(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
     let started = Instant::now();
-    let windows_ok = [options.time_window_s, options.occluder_window_s].iter().all(|w| w.is_finite() && *w >= 0.0);
-    if options.chunk_points == 0 || !windows_ok {
+    let t = &options.depth_tolerance;
+    let windows = [options.time_window_s, options.occluder_window_s, t.absolute_m, t.relative];
+    if options.chunk_points == 0 || !windows.iter().all(|w| w.is_finite() && *w >= 0.0) {
         return Err(Error::InvalidInput(
-            "chunk_points must be > 0, time_window_s and occluder_window_s finite and >= 0".into(),
+            "chunk_points must be > 0; time and occluder windows and depth tolerances finite and >= 0".into(),
         ));
     }
     let trajectory = super::sensors::project_trajectory(project)?;

@@ -37,6 +37,12 @@ pub struct Args {
     /// Depth-map splat radius in pixels (closes gaps between sparse scan lines).
     #[arg(long, default_value_t = 3)]
     splat_radius_px: u32,
+    /// Depth-test tolerance, range-independent part, metres.
+    #[arg(long, default_value_t = georay::fusion::depth_map::DepthTolerance::default().absolute_m)]
+    depth_tolerance_m: f64,
+    /// Depth-test tolerance, fraction of the point's depth added.
+    #[arg(long, default_value_t = georay::fusion::depth_map::DepthTolerance::default().relative)]
+    depth_tolerance_relative: f64,
     /// Disable the occlusion test (naive projection; paints occluders through; for comparison).
     #[arg(long)]
     no_depth_test: bool,
@@ -65,9 +71,12 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         time_window_s: args.time_window_s,
         occluder_window_s: args.occluder_window_s,
         splat_radius_px: args.splat_radius_px,
+        depth_tolerance: georay::fusion::depth_map::DepthTolerance {
+            absolute_m: args.depth_tolerance_m,
+            relative: args.depth_tolerance_relative,
+        },
         depth_test: !args.no_depth_test,
         normalize_exposure: args.normalize_exposure,
-        ..ColorizeOptions::default()
     };
     let backend = device.resolve(args.backend)?;
     let bar = crate::progress::bar(!args.json);
