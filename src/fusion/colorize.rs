@@ -43,7 +43,9 @@ pub struct ColorizeOptions {
     pub policy: ColorPolicy,
     /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
     pub chunk_points: usize,
-    /// Images within this many seconds of a point's time may colour it.
+    /// Images within this many seconds of a point's time may colour it (per point, so chunking does
+    /// not change it). Default 4 s: on the 200 m corridor 2 s per point left 13 % of the visible
+    /// points uncoloured, 4 s 6.3 % (benches/README.md, colorize_quality.py).
     pub time_window_s: f64,
     /// An image's depth map holds every point scanned within this many seconds of it.
     pub occluder_window_s: f64,
@@ -62,7 +64,7 @@ impl Default for ColorizeOptions {
         Self {
             policy: ColorPolicy::default(),
             chunk_points: 1 << 20,
-            time_window_s: 2.0,
+            time_window_s: 4.0,
             occluder_window_s: 2.0,
             splat_radius_px: 3,
             depth_tolerance: DepthTolerance::default(),

@@ -28,8 +28,8 @@ pub struct Args {
     /// Points per streamed chunk (memory is bounded by about three chunks plus the images in use).
     #[arg(long, default_value_t = 1 << 20)]
     chunk_points: usize,
-    /// Images within this many seconds of a chunk's time span are candidates.
-    #[arg(long, default_value_t = 2.0)]
+    /// Images within this many seconds of a point may colour it.
+    #[arg(long, default_value_t = 4.0)]
     time_window_s: f64,
     /// Each image's depth map holds every point scanned within this many seconds of it (occluders).
     #[arg(long, default_value_t = 2.0)]
