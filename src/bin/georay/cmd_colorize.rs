@@ -28,12 +28,21 @@ pub struct Args {
     /// Points per streamed chunk (memory is bounded by about three chunks plus the images in use).
     #[arg(long, default_value_t = 1 << 20)]
     chunk_points: usize,
-    /// Images within this many seconds of a chunk's time span are candidates.
-    #[arg(long, default_value_t = 2.0)]
+    /// Images within this many seconds of a point may colour it.
+    #[arg(long, default_value_t = 4.0)]
     time_window_s: f64,
+    /// Each image's depth map holds every point scanned within this many seconds of it (occluders).
+    #[arg(long, default_value_t = 2.0)]
+    occluder_window_s: f64,
     /// Depth-map splat radius in pixels (closes gaps between sparse scan lines).
     #[arg(long, default_value_t = 3)]
     splat_radius_px: u32,
+    /// Depth-test tolerance, range-independent part, metres.
+    #[arg(long, default_value_t = georay::fusion::depth_map::DepthTolerance::default().absolute_m)]
+    depth_tolerance_m: f64,
+    /// Depth-test tolerance, fraction of the point's depth added.
+    #[arg(long, default_value_t = georay::fusion::depth_map::DepthTolerance::default().relative)]
+    depth_tolerance_relative: f64,
     /// Disable the occlusion test (naive projection; paints occluders through; for comparison).
     #[arg(long)]
     no_depth_test: bool,
@@ -60,10 +69,14 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         policy: args.policy,
         chunk_points: args.chunk_points,
         time_window_s: args.time_window_s,
+        occluder_window_s: args.occluder_window_s,
         splat_radius_px: args.splat_radius_px,
+        depth_tolerance: georay::fusion::depth_map::DepthTolerance {
+            absolute_m: args.depth_tolerance_m,
+            relative: args.depth_tolerance_relative,
+        },
         depth_test: !args.no_depth_test,
         normalize_exposure: args.normalize_exposure,
-        ..ColorizeOptions::default()
     };
     let backend = device.resolve(args.backend)?;
     let bar = crate::progress::bar(!args.json);
