@@ -22,6 +22,6 @@ pub use colormap::ColorMap;
 pub use error::{Error, Result};
 pub use frame::Frame;
 pub use image::{DepthImage, RgbaImage};
-pub use output::{write_depth_exr, write_png};
+pub use output::{encode_png, write_depth_exr, write_png};
 pub use renderer::PointCloudRenderer;
 pub use scene::{EyeDomeLighting, PointColors, PointScene, View};

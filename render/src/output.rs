@@ -10,6 +10,26 @@ use crate::{Error, Result};
 
 /// Writes `image` as an 8-bit RGBA PNG, atomically (temporary file beside `path`, then rename).
 pub fn write_png(path: &Path, image: &RgbaImage) -> Result<()> {
+    check_png(path, image)?;
+    write_atomically(path, |out| encode_png(path, image, out))
+}
+
+/// Encodes `image` as an 8-bit RGBA PNG into `out` (for callers with their own atomic writer);
+/// `path` names the output in errors.
+pub fn encode_png<W: Write>(path: &Path, image: &RgbaImage, out: W) -> Result<()> {
+    check_png(path, image)?;
+    let encoder = ::image::codecs::png::PngEncoder::new(out);
+    ::image::ImageEncoder::write_image(
+        encoder,
+        &image.rgba,
+        image.width,
+        image.height,
+        ::image::ExtendedColorType::Rgba8,
+    )
+    .map_err(|e| Error::Encode { path: path.to_path_buf(), format: "PNG", message: e.to_string() })
+}
+
+fn check_png(path: &Path, image: &RgbaImage) -> Result<()> {
     let expected = image.width as usize * image.height as usize * 4;
     if image.width == 0 || image.height == 0 || image.rgba.len() != expected {
         return Err(Error::InvalidInput(format!(
@@ -20,17 +40,7 @@ pub fn write_png(path: &Path, image: &RgbaImage) -> Result<()> {
             image.rgba.len()
         )));
     }
-    write_atomically(path, |out| {
-        let encoder = ::image::codecs::png::PngEncoder::new(out);
-        ::image::ImageEncoder::write_image(
-            encoder,
-            &image.rgba,
-            image.width,
-            image.height,
-            ::image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| Error::Encode { path: path.to_path_buf(), format: "PNG", message: e.to_string() })
-    })
+    Ok(())
 }
 
 /// Writes `depth` as a one-channel ("Z") f32 EXR, atomically; infinite depths stay infinite.
@@ -84,11 +94,11 @@ where
     result
 }
 
-/// A hidden, unique name beside `path`: `.<name>.<pid>.<n>.tmp`.
+/// A hidden, unique name beside `path`: `.<name>.georay-tmp.<pid>.<n>` (georay sweeps those of dead processes).
 fn temp_path(path: &Path) -> Result<PathBuf> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name().ok_or_else(|| Error::InvalidInput(format!("{}: not a file path", path.display())))?;
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let temp_name = format!(".{}.{}.{n}.tmp", name.to_string_lossy(), std::process::id());
+    let temp_name = format!(".{}.georay-tmp.{}.{n}", name.to_string_lossy(), std::process::id());
     Ok(path.with_file_name(temp_name))
 }

@@ -12,6 +12,7 @@ mod pcd;
 mod ply;
 mod ply_binary;
 mod raster;
+mod temp_registry;
 mod write_any;
 
 use std::path::{Path, PathBuf};
@@ -29,6 +30,7 @@ pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{
     read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,
 };
+pub use temp_registry::{remove_in_flight_temporaries, remove_stale_temporaries, temp_owner_pid, TEMP_MARKER};
 pub use write_any::{point_cloud_output_format, write_point_cloud};
 
 use crate::{Error, Result};

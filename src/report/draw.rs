@@ -66,7 +66,8 @@ pub fn save_png(path: &Path, image: &RgbaImage) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
-    georay_render::write_png(path, image).map_err(render_error)
+    // georay's atomic writer: an interrupted run removes the temporary PNG too.
+    crate::io::write_atomically(path, |out| georay_render::encode_png(path, image, out).map_err(render_error))
 }
 
 /// Overlay coordinates of an OpenCV pixel (whose (0, 0) is the centre of the top-left pixel).

@@ -72,8 +72,10 @@ fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
         assert!(std::path::Path::new(index[key].as_str().unwrap()).exists(), "{key} missing");
     }
     // Nothing half-written is left behind by the atomic writers.
-    let leftovers: Vec<_> =
-        walk(&out).into_iter().filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(".tmp")).collect();
+    let leftovers: Vec<_> = walk(&out)
+        .into_iter()
+        .filter(|p| p.file_name().unwrap().to_string_lossy().contains(georay::io::TEMP_MARKER))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
 

@@ -224,7 +224,7 @@ fn io_bad_nan_coordinates_are_skipped_and_counted() {
     assert_eq!(
         std::fs::read_dir(tmp.path())
             .unwrap()
-            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp"))
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(georay::io::TEMP_MARKER))
             .count(),
         0
     );

@@ -44,7 +44,7 @@ fn io_ply_ascii_and_binary_round_trip() {
     }
     let leftovers = std::fs::read_dir(dir.path())
         .unwrap()
-        .filter(|e| e.as_ref().is_ok_and(|e| e.file_name().to_string_lossy().ends_with(".tmp")));
+        .filter(|e| e.as_ref().is_ok_and(|e| e.file_name().to_string_lossy().contains(georay::io::TEMP_MARKER)));
     assert_eq!(leftovers.count(), 0, "no temporary files left");
 }
 
@@ -249,7 +249,7 @@ fn io_las_write_read_round_trip_every_point_format() {
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap())
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .filter(|e| e.file_name().to_string_lossy().contains(georay::io::TEMP_MARKER))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }

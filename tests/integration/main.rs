@@ -26,6 +26,7 @@ mod icp_reduce_backends;
 mod inspect_cli;
 mod io_bad_input;
 mod io_formats;
+mod io_interrupt;
 mod io_las;
 mod kitti_projection;
 mod project_files;

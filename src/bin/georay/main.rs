@@ -12,6 +12,8 @@ mod cmd_register;
 mod cmd_sim;
 mod demo_steps;
 mod device;
+mod exit_code;
+mod interrupt;
 mod progress;
 
 use std::process::ExitCode;
@@ -78,6 +80,10 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
+    if let Err(e) = interrupt::install() {
+        eprintln!("error: cannot watch for SIGINT/SIGTERM: {e:#}");
+        return ExitCode::from(exit_code::FAILURE);
+    }
     // The process's one device, opened by the first command step that needs it.
     let device = device::Device::default();
     let result = match cli.command {
@@ -93,10 +99,10 @@ fn main() -> ExitCode {
         Command::Eval(args) => cmd_eval::run(args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => ExitCode::from(exit_code::OK),
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            exit_code::of_error(&e)
         }
     }
 }
