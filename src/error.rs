@@ -21,6 +21,9 @@ pub enum Error {
     /// The file is well-formed but uses something georay does not support.
     #[error("{path}: unsupported: {message}")]
     Unsupported { path: PathBuf, message: String },
+    /// An output cannot or must not be written (a folder, not writable, one of the inputs).
+    #[error("output {path} {message}")]
+    Output { path: PathBuf, message: String },
     /// A project or configuration value is wrong.
     #[error("{path}: {message}")]
     Config { path: PathBuf, message: String },

@@ -93,6 +93,11 @@ fn interrupted(path: &Path) -> Error {
     Error::io(path, std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted: output abandoned"))
 }
 
+/// Writes `bytes` to `path` atomically.
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomically(path, |out| out.write_all(bytes).map_err(|e| Error::io(path, e)))
+}
+
 /// Writes `path` atomically: `write` gets a buffered writer on a temporary file in the same folder,
 /// which is renamed onto `path` when `write` succeeds and deleted when it fails.
 pub fn write_atomically<F>(path: &Path, write: F) -> Result<()>

@@ -8,6 +8,7 @@ mod las_check;
 mod las_encode;
 mod las_read;
 mod las_write;
+mod output_check;
 mod pcd;
 mod ply;
 mod ply_binary;
@@ -17,7 +18,7 @@ mod write_any;
 
 use std::path::{Path, PathBuf};
 
-pub use atomic::{write_atomically, AtomicFile};
+pub use atomic::{write_atomically, write_bytes_atomically, AtomicFile};
 pub use chunk::{ExtraField, ExtraValues, FieldSet, PointChunk};
 pub use extra_bytes::ExtraBytesDescriptor;
 pub use kitti::{read_kitti_bin, write_kitti_bin, KITTI_RECORD_BYTES, REFLECTANCE};
@@ -25,6 +26,7 @@ pub use las_check::SUPPORTED_POINT_FORMATS;
 pub use las_encode::{ExtraFieldSpec, ExtraType};
 pub use las_read::{GpsTimeType, LasInfo, LasReader, VlrInfo};
 pub use las_write::{LasWriteOptions, LasWriter};
+pub use output_check::{check_output, check_output_dir};
 pub use pcd::{read_pcd, read_pcd_meta};
 pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{

@@ -28,6 +28,7 @@ mod io_bad_input;
 mod io_formats;
 mod io_interrupt;
 mod io_las;
+mod io_outputs;
 mod kitti_projection;
 mod project_files;
 mod project_points_backends;

@@ -34,6 +34,10 @@ pub struct Args {
     json: bool,
 }
 
+fn is_png(path: &std::path::Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+}
+
 fn parse_point(text: &str) -> Result<DVec3, String> {
     let values: Vec<f64> =
         text.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
@@ -44,6 +48,12 @@ fn parse_point(text: &str) -> Result<DVec3, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let inputs: Vec<&std::path::Path> = args.projects.iter().map(PathBuf::as_path).collect();
+    match &args.snapshot {
+        Some(png) if is_png(png) => georay::io::check_output(png, &inputs)?,
+        Some(dir) => georay::io::check_output_dir(dir)?,
+        None => {}
+    }
     let mut loaded = Vec::new();
     for path in &args.projects {
         let project = Project::load(path)?;
@@ -55,9 +65,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let result = backproject_in(&catalog, args.point, &options)?;
     let mut snapshots: Option<BackprojectionSnapshots> = None;
     match (&args.snapshot, result.hits.first()) {
-        (Some(out), Some(hit)) if out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) => {
+        (Some(out), Some(hit)) if is_png(out) => {
             let camera = catalog.camera_of(hit.image_index).context("hit names no camera")?;
             let image_path = camera.images_dir.join(&hit.image);
+            georay::io::check_output(out, &[&image_path])?;
             write_marked_snapshot(&image_path, hit.pixel, out)
                 .with_context(|| format!("cannot write snapshot of {}", image_path.display()))?;
         }
@@ -67,7 +78,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if let Some(s) = &snapshots {
                 let text = serde_json::to_string_pretty(s)?;
                 let path = dir.join("snapshots.json");
-                std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+                georay::io::write_bytes_atomically(&path, text.as_bytes())?;
             }
         }
         _ => {}

@@ -56,6 +56,7 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             .cloned()
             .with_context(|| format!("{}: no LiDAR file in the project; pass --input", args.project.display()))?,
     };
+    georay::io::check_output(&args.out, &[&args.project, &input])?;
     let options = ColorizeOptions {
         policy: args.policy,
         chunk_points: args.chunk_points,

@@ -153,10 +153,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         anyhow::bail!("--aligned-out takes one estimate; {} were given", args.est.len());
     }
     if let Some(out) = &args.aligned_out {
-        let same = |a: &Path| std::fs::canonicalize(a).ok() == std::fs::canonicalize(out).ok();
-        if out.exists() && (same(&args.gt) || args.est.iter().any(|e| same(e))) {
-            anyhow::bail!("--aligned-out {} would overwrite an input", out.display());
-        }
+        let mut inputs: Vec<&Path> = vec![&args.gt];
+        inputs.extend(args.est.iter().map(PathBuf::as_path));
+        inputs.extend(args.ref_times.as_deref().into_iter().chain(args.est_times.as_deref()));
+        georay::io::check_output(out, &inputs)?;
     }
     let options = options(&args);
     // Every file at once: parsing text is most of the time.

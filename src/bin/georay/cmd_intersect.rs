@@ -78,6 +78,9 @@ fn write_snapshots(
 }
 
 pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
+    if let Some(dir) = &args.snapshot {
+        georay::io::check_output_dir(dir)?;
+    }
     let observations = args.observations.iter().map(|o| Observation::parse(o)).collect::<Result<Vec<_>, _>>()?;
     let project = Project::load(&args.project)?;
     let trajectory = project_trajectory(&project)?;

@@ -41,6 +41,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    georay::io::check_output_dir(&args.out)?;
     let project = Project::load(&args.project)?;
     let beside = args.project.parent().unwrap_or(Path::new(".")).join("ground_truth");
     let truth_dir = args.truth_dir.clone().unwrap_or(beside);

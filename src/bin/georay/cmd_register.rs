@@ -54,20 +54,16 @@ pub struct Args {
 }
 
 pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
+    if let Some(out) = &args.aligned_out {
+        georay::io::point_cloud_output_format(out).context("--aligned-out")?;
+        georay::io::check_output(out, &[&args.source, &args.target]).context("--aligned-out")?;
+    }
     let read =
         |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
     // Both files at once (this also starts rayon's workers before the registration is timed).
     let (source, target) = rayon::join(|| read(&args.source), || read(&args.target));
     let (source_cloud, target) = (source?, target?.positions_m);
     let source = &source_cloud.positions_m;
-    if let Some(out) = &args.aligned_out {
-        // Inputs are never touched: refuse to write over either of them.
-        let same = |a: &PathBuf| std::fs::canonicalize(a).ok() == std::fs::canonicalize(out).ok();
-        if out.exists() && (same(&args.source) || same(&args.target)) {
-            anyhow::bail!("--aligned-out {} would overwrite an input", out.display());
-        }
-        georay::io::point_cloud_output_format(out).context("--aligned-out")?;
-    }
     let init = match &args.init {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;

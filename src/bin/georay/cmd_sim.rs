@@ -87,6 +87,7 @@ impl Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = args.config()?;
+    georay::io::check_output_dir(&args.out)?;
     let bar = crate::progress::spinner(!args.json);
     let summary = generate(&cfg, &args.out, &mut |msg| bar.set_message(msg.to_string()))?;
     bar.finish_and_clear();

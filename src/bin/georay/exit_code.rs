@@ -50,6 +50,7 @@ pub fn of_error(e: &anyhow::Error) -> ExitCode {
                 E::Format { .. }
                     | E::Unsupported { .. }
                     | E::Config { .. }
+                    | E::Output { .. }
                     | E::TimeOutOfRange { .. }
                     | E::Degenerate(_)
                     | E::InvalidInput(_)
