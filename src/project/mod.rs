@@ -8,7 +8,7 @@ mod sensor_spec;
 mod trajectory_spec;
 mod validate;
 
-pub use image_times::{read_image_times, write_image_times, ImageTime};
+pub use image_times::{check_image_folder, read_image_times, write_image_times, ImageFolderCheck, ImageTime};
 pub use kitti_calib::{KittiCalib, KittiCalibKind, Matrix3x4, PinholeIntrinsics};
 pub use project_file::{
     CameraModelKind, CameraModelSpec, CameraSpec, Dataset, FrameSpec, LidarSpec, MountingSpec, Project,

@@ -32,8 +32,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::glob::expand;
-use super::image_times::read_image_times;
 use super::image_times::ImageTime;
+use super::image_times::{check_image_folder, read_image_times};
 pub use super::sensor_spec::{CameraModelKind, CameraModelSpec, MountingSpec};
 pub use super::trajectory_spec::{FrameSpec, SbetHeadingSpec, TrajectorySpec};
 use crate::trajectory::text::write_atomic;
@@ -110,9 +110,12 @@ pub struct CameraSpec {
 }
 
 impl CameraSpec {
-    /// Read the camera's timestamp list (times as stored, without the clock offset).
+    /// Read the camera's timestamp list (times as stored, without the clock offset), checked
+    /// against its image folder (see [`check_image_folder`]).
     pub fn read_image_times(&self) -> Result<Vec<ImageTime>> {
-        read_image_times(&self.timestamps)
+        let times = read_image_times(&self.timestamps)?;
+        check_image_folder(&self.timestamps, &self.images, &times)?;
+        Ok(times)
     }
 }
 

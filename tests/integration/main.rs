@@ -31,6 +31,7 @@ mod io_las;
 mod io_outputs;
 mod kitti_projection;
 mod project_files;
+mod project_image_times;
 mod project_points_backends;
 mod qc_backproject;
 mod qc_snapshots;

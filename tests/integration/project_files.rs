@@ -21,6 +21,8 @@ fn sample_project(dir: &Path) -> Project {
     }
     let times = [ImageTime { image: "000000.jpg".into(), time_s: 151_631.25 }];
     write_image_times(&dir.join("images/cam0_times.csv"), &times).unwrap();
+    // The image each stamp names is there (a stamp naming a missing image is an error).
+    std::fs::write(dir.join("images/cam0/000000.jpg"), b"").unwrap();
     Project {
         datasets: vec![Dataset { name: "corridor-A".into(), platform: "van-1".into(), date: "2024-05-01".into() }],
         trajectory: TrajectorySpec {
