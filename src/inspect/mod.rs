@@ -17,18 +17,18 @@ use crate::{Error, Result};
 
 /// Summarises `path`, choosing by extension: point clouds (.las .laz .ply .pcd .bin), images
 /// (.png .jpg .jpeg), EXR rasters, and trajectory/calibration/project files (.sbet .out .txt
-/// .csv .toml, through [`summarize_trajectory`]).
+/// .tum .csv .toml, through [`summarize_trajectory`]).
 pub fn inspect(path: &Path) -> Result<Summary> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "las" | "laz" | "ply" | "pcd" | "bin" => point_cloud::inspect_point_cloud(path),
         "png" | "jpg" | "jpeg" => inspect_image(path),
         "exr" => inspect_exr(path),
-        "sbet" | "out" | "txt" | "csv" | "toml" => summarize_trajectory(path),
+        "sbet" | "out" | "txt" | "tum" | "csv" | "toml" => summarize_trajectory(path),
         _ => Err(Error::Unsupported {
             path: path.to_path_buf(),
             message:
-                "file type for inspect (expected .las .laz .ply .pcd .bin .png .jpg .exr .sbet .out .txt .csv .toml)"
+                "file type for inspect (expected .las .laz .ply .pcd .bin .png .jpg .exr .sbet .out .txt .tum .csv .toml)"
                     .into(),
         }),
     }

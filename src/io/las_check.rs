@@ -31,6 +31,10 @@ fn le_u32(b: &[u8], at: usize) -> u32 {
     u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
 }
 
+fn le_f64(b: &[u8], at: usize) -> f64 {
+    f64::from_bits(le_u64(b, at))
+}
+
 fn le_u64(b: &[u8], at: usize) -> u64 {
     let mut a = [0u8; 8];
     a.copy_from_slice(&b[at..at + 8]);
@@ -82,6 +86,15 @@ pub(crate) fn check_las_header(path: &Path) -> Result<RawFacts> {
         return Err(bad(format!(
             "header size {header_size} / offset to point data {offset_to_point_data} inconsistent with file size {file_len} bytes"
         )));
+    }
+    for (axis, at) in [("x", 131), ("y", 139), ("z", 147)] {
+        let scale = le_f64(&h, at);
+        let offset = le_f64(&h, at + 24);
+        if !(scale.is_finite() && scale > 0.0 && offset.is_finite()) {
+            return Err(bad(format!(
+                "{axis} scale {scale} / offset {offset}: a positive finite scale and a finite offset are expected"
+            )));
+        }
     }
     if !SUPPORTED_POINT_FORMATS.contains(&point_format_id) {
         return Err(Error::Unsupported {
@@ -152,7 +165,8 @@ fn check_laz_chunk_table(path: &Path, file: &mut File, data_start: u64, file_len
     let Ok(table_at) = u64::try_from(table_at) else {
         return Ok(None);
     }; // -1: no table, laz scans
-    if table_at <= data_start + 8 || table_at.saturating_add(8) > file_len {
+       // An empty LAZ (zero points) has its table right after the offset word.
+    if table_at < data_start + 8 || table_at.saturating_add(8) > file_len {
         return Err(bad(format!("LAZ chunk table offset {table_at} outside the point data (file {file_len} bytes)")));
     }
     file.seek(SeekFrom::Start(table_at)).map_err(|e| Error::io(path, e))?;

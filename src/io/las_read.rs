@@ -180,7 +180,17 @@ impl LasReader {
             return Ok(None);
         }
         let first = self.next_index;
-        let data = self.reader.read_points(n).map_err(|e| las_error(&self.path, Some(first), e))?;
+        let data = match self.reader.read_points(n) {
+            Ok(data) => data,
+            Err(e) if self.info.compressed => {
+                let located = super::laz_locate::locate_corrupt_chunk(&self.path, self.reader.header(), first, n);
+                return Err(match located {
+                    Some(chunk) => Error::format(&self.path, Some(first), format!("{chunk}: {e}")),
+                    None => las_error(&self.path, Some(first), e),
+                });
+            }
+            Err(e) => return Err(las_error(&self.path, Some(first), e)),
+        };
         if data.len() as u64 != n {
             return Err(Error::format(
                 &self.path,

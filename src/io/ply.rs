@@ -10,7 +10,8 @@ use ply_rs_bw::ply::{
 };
 
 use super::chunk::{ExtraField, ExtraValues, PointChunk};
-use super::ply_binary::{binary_vertex_columns, empty_column, scalar_size};
+use super::ply_ascii::ascii_vertex_columns;
+use super::ply_binary::{binary_vertex_columns, scalar_size};
 use super::write_atomically;
 use crate::{Error, Result};
 
@@ -58,21 +59,6 @@ fn check_sizes(path: &Path, header: &Header, payload_len: usize) -> Result<()> {
     Ok(())
 }
 
-fn push_property(col: &mut ExtraValues, p: &Property) -> bool {
-    match (col, p) {
-        (ExtraValues::I8(c), Property::Char(v)) => c.push(*v),
-        (ExtraValues::U8(c), Property::UChar(v)) => c.push(*v),
-        (ExtraValues::I16(c), Property::Short(v)) => c.push(*v),
-        (ExtraValues::U16(c), Property::UShort(v)) => c.push(*v),
-        (ExtraValues::I32(c), Property::Int(v)) => c.push(*v),
-        (ExtraValues::U32(c), Property::UInt(v)) => c.push(*v),
-        (ExtraValues::F32(c), Property::Float(v)) => c.push(*v),
-        (ExtraValues::F64(c), Property::Double(v)) => c.push(*v),
-        _ => return false,
-    }
-    true
-}
-
 /// Reads the vertices of a PLY file. Vertices with a non-finite coordinate are skipped; the
 /// second value is how many were.
 pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
@@ -94,56 +80,12 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
     let names: Vec<String> = vertex_def.properties.keys().cloned().collect();
     let columns = match binary_vertex_columns(path, &header, &bytes[payload_at..])? {
         Some(c) => c,
-        None => ascii_vertex_columns(path, &parser, &mut reader, &header, &vertex_def)?,
+        None => {
+            let header_lines = bytes[..payload_at].iter().filter(|&&b| b == b'\n').count();
+            ascii_vertex_columns(path, &header, &bytes[payload_at..], header_lines)?
+        }
     };
     chunk_from_columns(path, &vertex_def, &names, columns)
-}
-
-/// The vertex columns of an ASCII PLY through ply-rs-bw (elements before the vertices are read and
-/// dropped).
-fn ascii_vertex_columns(
-    path: &Path,
-    parser: &Parser<DefaultElement>,
-    reader: &mut Reader<Cursor<&[u8]>>,
-    header: &Header,
-    vertex_def: &ElementDef,
-) -> Result<Vec<ExtraValues>> {
-    let types: Vec<Option<ScalarType>> = vertex_def
-        .properties
-        .values()
-        .map(|p| match &p.data_type {
-            PropertyType::Scalar(t) => Some(t.clone()),
-            PropertyType::List(..) => None,
-        })
-        .collect();
-    for (name, el) in &header.elements {
-        let read = parser
-            .read_payload_for_element(reader, el, header)
-            .map_err(|e| Error::format(path, None, format!("PLY element {name:?}: {e}")))?;
-        if name != "vertex" {
-            continue;
-        }
-        let mut columns = Vec::with_capacity(types.len());
-        for (key, t) in vertex_def.properties.keys().zip(&types) {
-            let Some(t) = t else {
-                return Err(Error::format(path, None, format!("vertex property {key:?} is a list")));
-            };
-            let mut col = empty_column(t, read.len());
-            for (i, v) in read.iter().enumerate() {
-                let ok = v.get(key).is_some_and(|p| push_property(&mut col, p));
-                if !ok {
-                    return Err(Error::format(
-                        path,
-                        Some(i as u64),
-                        format!("vertex property {key:?} missing or mistyped"),
-                    ));
-                }
-            }
-            columns.push(col);
-        }
-        return Ok(columns);
-    }
-    Err(Error::format(path, None, "PLY has no 'vertex' element"))
 }
 
 /// The point chunk of the vertex columns (`names` in header order): x, y, z as positions, integer

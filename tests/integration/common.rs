@@ -56,3 +56,17 @@ pub fn obs_args_from_hits(hits: &[serde_json::Value]) -> Vec<String> {
         })
         .collect()
 }
+
+/// A 20 m corridor (16 x 16 px images, no KITTI sequence) written by the `georay` binary into
+/// `dir/sim`; returns that folder.
+#[allow(dead_code)]
+pub fn tiny_sim(dir: &std::path::Path) -> PathBuf {
+    let sim = dir.join("sim");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_georay"))
+        .args(["sim", "--length-m", "20", "--image-size-px", "16", "16", "--no-kitti", "--out"])
+        .arg(&sim)
+        .output()
+        .expect("the georay binary runs");
+    assert!(out.status.success(), "sim: {}", String::from_utf8_lossy(&out.stderr));
+    sim
+}

@@ -202,13 +202,14 @@ fn io_bad_nan_coordinates_are_skipped_and_counted() {
     );
     let r = open_point_cloud(&p).unwrap();
     assert_eq!((r.point_count(), r.non_finite_skipped()), (8, 2), "via the dispatcher");
-    // ASCII PLY has no NaN: the writer refuses it, and a file spelling "nan" is a read error.
+    // The ASCII writer refuses NaN; a file spelling "nan" (other tools write it) reads, skipping it.
     let p = tmp.path().join("nan_ascii.ply");
     let e = assert_names_file(write_ply(&p, &chunk, PlyEncoding::Ascii), &p, "NaN into ASCII PLY");
     assert!(matches!(e, Error::Format { record: Some(3), .. }), "{e}");
     let text = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 nan 1\n";
     std::fs::write(&p, text).unwrap();
-    assert_names_file(read_ply(&p), &p, "ASCII PLY with nan");
+    let (c, skipped) = read_ply(&p).unwrap();
+    assert_eq!((c.positions_m, skipped), (vec![DVec3::ZERO], 1), "ASCII PLY with nan");
     let p = tmp.path().join("nan.bin");
     write_kitti_bin(&p, &chunk).unwrap();
     let (c, skipped) = read_kitti_bin(&p).unwrap();

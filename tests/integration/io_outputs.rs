@@ -90,9 +90,7 @@ fn io_unusable_output_fails_before_any_work() {
 #[test]
 fn io_colorize_out_that_is_its_input_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let sim = dir.path().join("sim");
-    let o = georay(&["sim", "--length-m", "20", "--image-size-px", "16", "16", "--no-kitti", "--out", s(&sim)]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let sim = crate::common::tiny_sim(dir.path());
     let project = sim.join("project.toml");
     let lidar = sim.join("lidar/vlp16.laz");
     let before = std::fs::read(&lidar).unwrap();

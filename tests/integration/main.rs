@@ -29,6 +29,7 @@ mod io_formats;
 mod io_interrupt;
 mod io_las;
 mod io_outputs;
+mod io_valid_files;
 mod kitti_projection;
 mod project_files;
 mod project_image_times;

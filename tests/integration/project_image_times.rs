@@ -59,10 +59,8 @@ fn project_times_against_the_folder_missing_is_an_error_unstamped_is_counted() {
 #[test]
 fn project_times_cli_refuses_a_list_naming_missing_images() {
     let dir = tempfile::tempdir().unwrap();
-    let sim = dir.path().join("sim");
+    let sim = crate::common::tiny_sim(dir.path());
     let georay = env!("CARGO_BIN_EXE_georay");
-    let args = ["sim", "--length-m", "20", "--image-size-px", "16", "16", "--no-kitti", "--out"];
-    assert!(Command::new(georay).args(args).arg(&sim).status().unwrap().success());
     // One image of the first camera is deleted: its stamp now names nothing.
     let camera = std::fs::read_dir(sim.join("cameras")).unwrap().next().unwrap().unwrap().path();
     let mut pngs: Vec<_> = std::fs::read_dir(&camera).unwrap().map(|e| e.unwrap().path()).collect();
