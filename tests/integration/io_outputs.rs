@@ -101,3 +101,12 @@ fn io_colorize_out_that_is_its_input_is_refused() {
     refused(&georay(&["colorize", s(&project), "--out", s(&project)]), "the project file");
     assert_eq!(std::fs::read(&lidar).unwrap(), before);
 }
+
+#[test]
+fn io_every_writing_command_states_its_overwrite_policy() {
+    for command in ["colorize", "register", "eval", "sim", "qc", "backproject", "intersect"] {
+        let out = georay(&[command, "--help"]);
+        let help = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success() && help.contains("replaced"), "{command} --help:\n{help}");
+    }
+}

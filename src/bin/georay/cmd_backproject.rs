@@ -26,7 +26,7 @@ pub struct Args {
     max_range_m: f64,
     /// Folder for closest.png (the nearest image, point marked in magenta and labelled) and
     /// strip.png (the following images of that camera); a path ending in .png gets only the
-    /// marked nearest image.
+    /// marked nearest image. Existing files are replaced (never an input image).
     #[arg(long)]
     snapshot: Option<PathBuf>,
     /// Print JSON.

@@ -13,7 +13,7 @@ use georay::Backend;
 pub struct Args {
     /// Project file (trajectory, cameras with calibration and images, LiDARs).
     project: PathBuf,
-    /// Output LAS/LAZ (by extension); written atomically.
+    /// Output LAS/LAZ (by extension); written atomically. An existing file is replaced (never an input).
     #[arg(long)]
     out: PathBuf,
     /// Input point cloud; default: the project's first LiDAR file.

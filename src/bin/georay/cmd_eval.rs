@@ -102,7 +102,8 @@ pub struct Args {
     /// Times file for KITTI estimates (applies to every EST).
     #[arg(long, value_name = "FILE")]
     est_times: Option<PathBuf>,
-    /// Write the aligned estimate (associated poses, the estimate's format) here, atomically (one EST only).
+    /// Write the aligned estimate (associated poses, the estimate's format) here, atomically (one EST only);
+    /// an existing file is replaced (never an input).
     #[arg(long, value_name = "FILE")]
     aligned_out: Option<PathBuf>,
     /// Write PNG plots per estimate into this folder: top view, APE over time and distance,

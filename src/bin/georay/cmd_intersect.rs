@@ -24,7 +24,8 @@ pub struct Args {
     #[arg(long)]
     pixel_sigma_px: Option<f64>,
     /// Folder for one PNG per measured image (measurement red, solution re-projected cyan) and
-    /// solution_3d.png (the solution among the first LiDAR's points, GPU needed).
+    /// solution_3d.png (the solution among the first LiDAR's points, GPU needed); existing files
+    /// of the same names are replaced.
     #[arg(long)]
     snapshot: Option<PathBuf>,
     /// Backend of the 3D view: cpu skips it (the renderer is GPU only); auto takes any adapter.

@@ -29,7 +29,7 @@ pub struct Args {
     /// default: ground_truth/ beside the project.
     #[arg(long)]
     truth_dir: Option<PathBuf>,
-    /// Output folder for report.json and the PNGs.
+    /// Output folder for report.json and the PNGs (existing ones are replaced).
     #[arg(long, default_value = "qc")]
     out: PathBuf,
     /// Only images within this distance of a check point are compared, metres.

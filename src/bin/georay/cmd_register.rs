@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "auto")]
     backend: georay::Backend,
     /// Also write the source cloud moved into the target frame (every point and attribute; .las, .laz,
-    /// .ply or .bin by extension), atomically.
+    /// .ply or .bin by extension), atomically; an existing file is replaced (never an input).
     #[arg(long, value_name = "FILE")]
     aligned_out: Option<PathBuf>,
     /// Print a JSON object instead of text.

@@ -16,7 +16,7 @@ pub struct Args {
     /// Corridor or field length, metres.
     #[arg(long, default_value_t = 120.0)]
     length_m: f64,
-    /// Output folder (created).
+    /// Output folder (created); files of the same names in it are replaced.
     #[arg(long)]
     out: PathBuf,
     /// Seed of the layout and of every noise source.
