@@ -33,6 +33,14 @@ pub struct VlrInfo {
     pub extended: bool,
 }
 
+/// One `LASF_Projection` record (2112 WKT, 34735-34737 GeoTIFF), its payload as stored.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CrsVlr {
+    pub record_id: u16,
+    pub description: String,
+    pub data: Vec<u8>,
+}
+
 /// Header facts of a LAS/LAZ file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LasInfo {
@@ -53,6 +61,9 @@ pub struct LasInfo {
     pub vlrs: Vec<VlrInfo>,
     pub has_wkt_crs: bool,
     pub has_geotiff_crs: bool,
+    /// The coordinate reference system records (WKT, GeoTIFF keys / doubles / ASCII), as stored,
+    /// for writers to carry into derived files.
+    pub crs_vlrs: Vec<CrsVlr>,
     pub extra_bytes: Vec<ExtraBytesDescriptor>,
     pub generating_software: String,
     pub system_identifier: String,
@@ -154,6 +165,11 @@ impl LasReader {
             },
             has_wkt_crs: h.all_vlrs().any(|v| v.is_wkt_crs()),
             has_geotiff_crs: h.all_vlrs().any(|v| v.is_geotiff_crs()),
+            crs_vlrs: h
+                .all_vlrs()
+                .filter(|v| v.is_wkt_crs() || v.is_geotiff_crs())
+                .map(|v| CrsVlr { record_id: v.record_id, description: v.description.clone(), data: v.data.clone() })
+                .collect(),
             vlrs,
             extra_bytes: descriptors,
             generating_software: h.generating_software().to_string(),

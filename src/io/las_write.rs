@@ -10,7 +10,10 @@ use super::atomic::AtomicFile;
 use super::chunk::PointChunk;
 use super::extra_bytes;
 use super::las_encode::{encode_records, ExtraFieldSpec};
-use super::las_read::{las_error, GpsTimeType};
+use super::las_read::{las_error, CrsVlr, GpsTimeType};
+
+/// The `LASF_Projection` record of an OGC WKT CRS.
+const WKT_RECORD_ID: u16 = 2112;
 use crate::{Error, Result};
 
 /// Options of [`LasWriter`].
@@ -28,6 +31,9 @@ pub struct LasWriteOptions {
     pub extra_fields: Vec<ExtraFieldSpec>,
     /// WKT CRS to record (forces LAS 1.4).
     pub wkt_crs: Option<String>,
+    /// CRS records to carry over from an input ([`super::LasInfo::crs_vlrs`]); a WKT one forces
+    /// LAS 1.4 and gives way to `wkt_crs` when both are set.
+    pub crs_vlrs: Vec<CrsVlr>,
 }
 
 impl Default for LasWriteOptions {
@@ -39,6 +45,7 @@ impl Default for LasWriteOptions {
             gps_time_type: GpsTimeType::WeekSeconds,
             extra_fields: Vec::new(),
             wkt_crs: None,
+            crs_vlrs: Vec::new(),
         }
     }
 }
@@ -127,7 +134,10 @@ impl LasWriter {
         let mut builder = las::Builder::default();
         // The creation day/year stay 0 ("unknown"): same input, same bytes, whatever the day.
         builder.date = None;
-        let extended = format_id >= 6 || !opts.extra_fields.is_empty() || opts.wkt_crs.is_some();
+        let carried: Vec<&CrsVlr> =
+            opts.crs_vlrs.iter().filter(|v| !(v.record_id == WKT_RECORD_ID && opts.wkt_crs.is_some())).collect();
+        let carried_wkt = carried.iter().any(|v| v.record_id == WKT_RECORD_ID);
+        let extended = format_id >= 6 || !opts.extra_fields.is_empty() || opts.wkt_crs.is_some() || carried_wkt;
         builder.version = las::Version::new(1, if extended { 4 } else { 2 });
         let mut format = las::point::Format::new(format_id).map_err(|e| las_error(&self.path, None, e))?;
         format.is_compressed = self.compressed;
@@ -155,13 +165,22 @@ impl LasWriter {
                 data: descriptors,
             });
         }
+        for v in carried {
+            builder.has_wkt_crs |= v.record_id == WKT_RECORD_ID;
+            builder.vlrs.push(las::Vlr {
+                user_id: "LASF_Projection".into(),
+                record_id: v.record_id,
+                description: v.description.clone(),
+                data: v.data.clone(),
+            });
+        }
         if let Some(wkt) = &opts.wkt_crs {
             let mut data = wkt.as_bytes().to_vec();
             data.push(0);
             builder.has_wkt_crs = true;
             builder.vlrs.push(las::Vlr {
                 user_id: "LASF_Projection".into(),
-                record_id: 2112,
+                record_id: WKT_RECORD_ID,
                 description: "OGC WKT".into(),
                 data,
             });

@@ -26,7 +26,7 @@ pub use extra_bytes::ExtraBytesDescriptor;
 pub use kitti::{read_kitti_bin, write_kitti_bin, KITTI_RECORD_BYTES, REFLECTANCE};
 pub use las_check::SUPPORTED_POINT_FORMATS;
 pub use las_encode::{ExtraFieldSpec, ExtraType};
-pub use las_read::{GpsTimeType, LasInfo, LasReader, VlrInfo};
+pub use las_read::{CrsVlr, GpsTimeType, LasInfo, LasReader, VlrInfo};
 pub use las_write::{LasWriteOptions, LasWriter};
 pub use output_check::{check_output, check_output_dir};
 pub use pcd::{read_pcd, read_pcd_meta};
@@ -35,7 +35,7 @@ pub use raster::{
     read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,
 };
 pub use temp_registry::{remove_in_flight_temporaries, remove_stale_temporaries, temp_owner_pid, TEMP_MARKER};
-pub use write_any::{point_cloud_output_format, write_point_cloud};
+pub use write_any::{point_cloud_output_format, write_point_cloud, write_point_cloud_with_crs};
 
 use crate::{Error, Result};
 

@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use super::{
-    write_kitti_bin, write_ply, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PlyEncoding,
-    PointChunk, PointFormat,
+    write_kitti_bin, write_ply, CrsVlr, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter,
+    PlyEncoding, PointChunk, PointFormat,
 };
 use crate::{Error, Result};
 
@@ -36,6 +36,12 @@ pub fn point_cloud_output_format(path: &Path) -> Result<PointFormat> {
 /// can hold unchanged), binary PLY (every field) or KITTI .bin (positions and reflectance), by
 /// extension. PCD is read-only here: an error names the file.
 pub fn write_point_cloud(path: &Path, chunk: &PointChunk) -> Result<()> {
+    write_point_cloud_with_crs(path, chunk, &[])
+}
+
+/// [`write_point_cloud`], carrying `crs_vlrs` (an input's [`super::LasInfo::crs_vlrs`]) into a
+/// LAS/LAZ output; other formats have no place for them.
+pub fn write_point_cloud_with_crs(path: &Path, chunk: &PointChunk, crs_vlrs: &[CrsVlr]) -> Result<()> {
     match PointFormat::from_path(path) {
         Some(PointFormat::Las | PointFormat::Laz) => {
             let mut extra_fields = Vec::new();
@@ -49,7 +55,8 @@ pub fn write_point_cloud(path: &Path, chunk: &PointChunk) -> Result<()> {
                     _ => tracing::warn!("{}: extra field {:?} not written (LAS type)", path.display(), f.name),
                 }
             }
-            let mut writer = LasWriter::create(path, LasWriteOptions { extra_fields, ..LasWriteOptions::default() })?;
+            let options = LasWriteOptions { extra_fields, crs_vlrs: crs_vlrs.to_vec(), ..LasWriteOptions::default() };
+            let mut writer = LasWriter::create(path, options)?;
             writer.write_chunk(chunk)?;
             writer.finish().map(|_| ())
         }

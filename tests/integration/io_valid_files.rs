@@ -105,3 +105,33 @@ fn io_corrupt_laz_chunk_is_named_with_its_byte_offset() {
     // autzen_trim.laz: 50 000-point chunks; the second starts at byte 285 651 and spans the damage.
     assert!(e.contains("corrupt.laz") && e.contains("LAZ chunk 1 (points 50000..100000) at byte 285651"), "{e}");
 }
+
+#[test]
+fn io_crs_records_of_the_input_are_carried_into_las_and_laz_written() {
+    let Some(las) = shared_data("pdal_las_sbet_samples/las") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    for (input, kinds) in [("autzen_trim.las", "WKT and GeoTIFF"), ("4_6_crop.las", "GeoTIFF"), ("test1_4.las", "WKT")]
+    {
+        let mut reader = open_point_cloud(&las.join(input)).unwrap();
+        let crs = reader.las_info().unwrap().crs_vlrs.clone();
+        assert!(!crs.is_empty(), "{input} carries {kinds} records");
+        let chunk = reader.next_chunk(1000).unwrap().unwrap();
+        for ext in ["las", "laz"] {
+            let out = dir.path().join(format!("copy.{ext}"));
+            georay::io::write_point_cloud_with_crs(&out, &chunk, &crs).unwrap();
+            let back = open_point_cloud(&out).unwrap();
+            let info = back.las_info().unwrap();
+            assert_eq!(info.crs_vlrs, crs, "{input} -> {ext}: the same records, byte for byte");
+            assert_eq!(info.has_wkt_crs, kinds.contains("WKT"), "{input} -> {ext}");
+            assert_eq!(info.has_geotiff_crs, kinds.contains("GeoTIFF"), "{input} -> {ext}");
+        }
+    }
+    // register --aligned-out: the aligned source is in the target's frame and gets its CRS.
+    let src = las.join("autzen_trim.las");
+    let aligned = dir.path().join("aligned.laz");
+    let out =
+        georay(&["register", s(&src), s(&src), "--aligned-out", s(&aligned), "--backend", "cpu", "--voxel-m", "5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let want = open_point_cloud(&src).unwrap().las_info().unwrap().crs_vlrs.clone();
+    assert_eq!(open_point_cloud(&aligned).unwrap().las_info().unwrap().crs_vlrs, want);
+}

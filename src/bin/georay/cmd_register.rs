@@ -94,7 +94,11 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         for p in &mut aligned.positions_m {
             *p = result.target_from_source.transform_point(*p);
         }
-        georay::io::write_point_cloud(out, &aligned).with_context(|| format!("cannot write {}", out.display()))?;
+        // The aligned cloud is in the target's frame: it carries the target's CRS records.
+        let crs =
+            georay::io::open_point_cloud(&args.target)?.las_info().map(|i| i.crs_vlrs.clone()).unwrap_or_default();
+        georay::io::write_point_cloud_with_crs(out, &aligned, &crs)
+            .with_context(|| format!("cannot write {}", out.display()))?;
     }
     let matrix = matrix_text(&result.target_from_source);
     if args.json {
