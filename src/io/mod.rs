@@ -8,28 +8,34 @@ mod las_check;
 mod las_encode;
 mod las_read;
 mod las_write;
+mod laz_locate;
+mod output_check;
 mod pcd;
 mod ply;
+mod ply_ascii;
 mod ply_binary;
 mod raster;
+mod temp_registry;
 mod write_any;
 
 use std::path::{Path, PathBuf};
 
-pub use atomic::{write_atomically, AtomicFile};
+pub use atomic::{write_atomically, write_bytes_atomically, AtomicFile};
 pub use chunk::{ExtraField, ExtraValues, FieldSet, PointChunk};
 pub use extra_bytes::ExtraBytesDescriptor;
 pub use kitti::{read_kitti_bin, write_kitti_bin, KITTI_RECORD_BYTES, REFLECTANCE};
 pub use las_check::SUPPORTED_POINT_FORMATS;
 pub use las_encode::{ExtraFieldSpec, ExtraType};
-pub use las_read::{GpsTimeType, LasInfo, LasReader, VlrInfo};
+pub use las_read::{CrsVlr, GpsTimeType, LasInfo, LasReader, VlrInfo};
 pub use las_write::{LasWriteOptions, LasWriter};
+pub use output_check::{check_output, check_output_dir};
 pub use pcd::{read_pcd, read_pcd_meta};
 pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{
     read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,
 };
-pub use write_any::{point_cloud_output_format, write_point_cloud};
+pub use temp_registry::{remove_in_flight_temporaries, remove_stale_temporaries, temp_owner_pid, TEMP_MARKER};
+pub use write_any::{point_cloud_output_format, write_point_cloud, write_point_cloud_with_crs};
 
 use crate::{Error, Result};
 

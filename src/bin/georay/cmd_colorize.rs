@@ -13,7 +13,7 @@ use georay::Backend;
 pub struct Args {
     /// Project file (trajectory, cameras with calibration and images, LiDARs).
     project: PathBuf,
-    /// Output LAS/LAZ (by extension); written atomically.
+    /// Output LAS/LAZ (by extension); written atomically. An existing file is replaced (never an input).
     #[arg(long)]
     out: PathBuf,
     /// Input point cloud; default: the project's first LiDAR file.
@@ -65,6 +65,7 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             .cloned()
             .with_context(|| format!("{}: no LiDAR file in the project; pass --input", args.project.display()))?,
     };
+    georay::io::check_output(&args.out, &[&args.project, &input])?;
     let options = ColorizeOptions {
         policy: args.policy,
         chunk_points: args.chunk_points,

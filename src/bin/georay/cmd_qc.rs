@@ -29,7 +29,7 @@ pub struct Args {
     /// default: ground_truth/ beside the project.
     #[arg(long)]
     truth_dir: Option<PathBuf>,
-    /// Output folder for report.json and the PNGs.
+    /// Output folder for report.json and the PNGs (existing ones are replaced).
     #[arg(long, default_value = "qc")]
     out: PathBuf,
     /// Only images within this distance of a check point are compared, metres.
@@ -41,6 +41,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    georay::io::check_output_dir(&args.out)?;
     let project = Project::load(&args.project)?;
     let beside = args.project.parent().unwrap_or(Path::new(".")).join("ground_truth");
     let truth_dir = args.truth_dir.clone().unwrap_or(beside);

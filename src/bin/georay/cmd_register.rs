@@ -48,7 +48,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "auto")]
     backend: georay::Backend,
     /// Also write the source cloud moved into the target frame (every point and attribute; .las, .laz,
-    /// .ply or .bin by extension), atomically.
+    /// .ply or .bin by extension), atomically; an existing file is replaced (never an input).
     #[arg(long, value_name = "FILE")]
     aligned_out: Option<PathBuf>,
     /// Exit 0 even when ICP did not converge (the result is printed either way; by default a run that
@@ -65,20 +65,16 @@ pub struct Args {
 }
 
 pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
+    if let Some(out) = &args.aligned_out {
+        georay::io::point_cloud_output_format(out).context("--aligned-out")?;
+        georay::io::check_output(out, &[&args.source, &args.target]).context("--aligned-out")?;
+    }
     let read =
         |path: &PathBuf| georay::io::read_point_cloud(path).with_context(|| format!("cannot read {}", path.display()));
     // Both files at once (this also starts rayon's workers before the registration is timed).
     let (source, target) = rayon::join(|| read(&args.source), || read(&args.target));
     let (source_cloud, target) = (source?, target?.positions_m);
     let source = &source_cloud.positions_m;
-    if let Some(out) = &args.aligned_out {
-        // Inputs are never touched: refuse to write over either of them.
-        let same = |a: &PathBuf| std::fs::canonicalize(a).ok() == std::fs::canonicalize(out).ok();
-        if out.exists() && (same(&args.source) || same(&args.target)) {
-            anyhow::bail!("--aligned-out {} would overwrite an input", out.display());
-        }
-        georay::io::point_cloud_output_format(out).context("--aligned-out")?;
-    }
     let init = match &args.init {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -114,7 +110,11 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         for p in &mut aligned.positions_m {
             *p = result.target_from_source.transform_point(*p);
         }
-        georay::io::write_point_cloud(out, &aligned).with_context(|| format!("cannot write {}", out.display()))?;
+        // The aligned cloud is in the target's frame: it carries the target's CRS records.
+        let crs =
+            georay::io::open_point_cloud(&args.target)?.las_info().map(|i| i.crs_vlrs.clone()).unwrap_or_default();
+        georay::io::write_point_cloud_with_crs(out, &aligned, &crs)
+            .with_context(|| format!("cannot write {}", out.display()))?;
     }
     let matrix = matrix_text(&result.target_from_source);
     let status = match (result.converged, result.degenerate) {

@@ -16,7 +16,7 @@ pub struct Args {
     /// Corridor or field length, metres.
     #[arg(long, default_value_t = 120.0)]
     length_m: f64,
-    /// Output folder (created).
+    /// Output folder (created); files of the same names in it are replaced.
     #[arg(long)]
     out: PathBuf,
     /// Seed of the layout and of every noise source.
@@ -93,6 +93,7 @@ impl Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = args.config()?;
+    georay::io::check_output_dir(&args.out)?;
     let bar = crate::progress::spinner(!args.json);
     let summary = generate(&cfg, &args.out, &mut |msg| bar.set_message(msg.to_string()))?;
     bar.finish_and_clear();

@@ -12,6 +12,8 @@ mod cmd_register;
 mod cmd_sim;
 mod demo_steps;
 mod device;
+mod exit_code;
+mod interrupt;
 mod progress;
 
 use std::process::ExitCode;
@@ -76,8 +78,14 @@ fn main() -> ExitCode {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
         )
         .with_writer(std::io::stderr)
+        // Colour codes only on a terminal: a log file or a pipe gets plain text.
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let cli = Cli::parse();
+    if let Err(e) = interrupt::install() {
+        eprintln!("error: cannot watch for SIGINT/SIGTERM: {e:#}");
+        return ExitCode::from(exit_code::FAILURE);
+    }
     // The process's one device, opened by the first command step that needs it.
     let device = device::Device::default();
     let result = match cli.command {
@@ -93,10 +101,10 @@ fn main() -> ExitCode {
         Command::Eval(args) => cmd_eval::run(args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => ExitCode::from(exit_code::OK),
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            exit_code::of_error(&e)
         }
     }
 }
