@@ -110,3 +110,28 @@ fn io_every_writing_command_states_its_overwrite_policy() {
         assert!(out.status.success() && help.contains("replaced"), "{command} --help:\n{help}");
     }
 }
+
+/// A full disk (ENOSPC): a 64 KiB tmpfs, mounted where this machine lets the tests (root, as in CI).
+#[test]
+fn io_full_disk_is_reported_with_the_path_and_leaves_no_partial_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full");
+    std::fs::create_dir(&full).unwrap();
+    let mounted = Command::new("mount").args(["-t", "tmpfs", "-o", "size=64k", "tmpfs", s(&full)]).output();
+    if !mounted.is_ok_and(|o| o.status.success()) {
+        eprintln!("cannot mount a small tmpfs here (not root?): the ENOSPC check did not run");
+        return;
+    }
+    let (src, tgt) = (dir.path().join("a.bin"), dir.path().join("b.bin"));
+    let positions_m = (0..20_000).map(|i| glam::DVec3::new(f64::from(i) * 0.01, f64::from(i % 97), 0.5)).collect();
+    write_kitti_bin(&src, &PointChunk { positions_m, ..Default::default() }).unwrap();
+    std::fs::copy(&src, &tgt).unwrap();
+    let out = full.join("aligned.las");
+    let o = georay(&["register", s(&src), s(&tgt), "--aligned-out", s(&out), "--backend", "cpu"]);
+    let listing: Vec<_> = std::fs::read_dir(&full).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let _ = Command::new("umount").arg(&full).status();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains(s(&out)) && stderr.contains("No space left on device"), "{stderr}");
+    assert!(listing.is_empty(), "nothing left on the full disk: {listing:?}");
+}
