@@ -142,6 +142,8 @@ pub fn colorize_file(
         scale_m,
         offset_m,
         gps_time_type: reader.las_info().map(|i| i.gps_time_type).unwrap_or(LasWriteOptions::default().gps_time_type),
+        // The input's coordinate reference system carries over (none for non-LAS input).
+        crs_vlrs: reader.las_info().map(|i| i.crs_vlrs.clone()).unwrap_or_default(),
         extra_fields: vec![
             ExtraFieldSpec {
                 name: IMAGE_ID_FIELD.into(),

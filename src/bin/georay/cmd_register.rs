@@ -6,6 +6,8 @@ use anyhow::Context;
 use georay::geometry::{matrix_text, pose_from_matrix_text, Pose};
 use georay::registration::{register, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig, Registration};
 
+use crate::exit_code::{self, Exit};
+
 /// The ICP error metric on the command line.
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Method {
@@ -167,17 +169,18 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             axis.z
         );
     }
+    let nothing_usable = |message: String| Exit { code: exit_code::NOTHING_PRODUCED, message };
     if !result.converged && !args.allow_unconverged {
-        anyhow::bail!(
+        return Err(nothing_usable(format!(
             "ICP did not converge in {} iterations (fitness {:.3}): the clouds may barely overlap or the initial \
              guess is too far off (try --init, a larger --voxel-m or --correspondence-per-voxel); \
              --allow-unconverged accepts the result",
-            result.iterations,
-            result.fitness
-        );
+            result.iterations, result.fitness
+        ))
+        .into());
     }
     if result.degenerate && args.fail_on_degenerate {
-        anyhow::bail!("degenerate registration (--fail-on-degenerate)");
+        return Err(nothing_usable("degenerate registration (--fail-on-degenerate)".into()).into());
     }
     Ok(())
 }

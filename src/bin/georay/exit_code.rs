@@ -12,8 +12,7 @@ pub const USAGE: u8 = 2;
 /// Bad input: a malformed, unsupported or inconsistent file or option value, or an output that
 /// would overwrite an input.
 pub const BAD_INPUT: u8 = 3;
-/// The command ran but produced nothing usable (e.g. no point coloured).
-#[allow(dead_code, reason = "colorize's diagnostics (issue 12 item 1) return it")]
+/// The command ran but produced nothing usable (ICP did not converge, no point colored).
 pub const NOTHING_PRODUCED: u8 = 4;
 /// Interrupted by SIGINT (128 + 2); temporary outputs were removed.
 pub const INTERRUPTED: u8 = 130;

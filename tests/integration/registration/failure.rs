@@ -104,12 +104,12 @@ fn register_cli_exits_non_zero_when_not_converged_or_options_are_invalid_and_fla
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("unconstrained") && stderr.contains("corridor"), "{stderr}");
     let out = run(&[src, tgt, "--fail-on-degenerate"]);
-    assert!(!out.status.success(), "--fail-on-degenerate makes it fatal");
+    assert_eq!(out.status.code(), Some(4), "--fail-on-degenerate makes it fatal");
     for (flag, value) in [("--huber-m", "0"), ("--voxel-m=-1", ""), ("--correspondence-per-voxel", "0")] {
         let args: Vec<&str> = [src, tgt, flag, value].into_iter().filter(|a| !a.is_empty()).collect();
         let out = run(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success() && stderr.contains("must be positive"), "{flag} {value}: {stderr}");
+        assert!(out.status.code() == Some(3) && stderr.contains("must be positive"), "{flag} {value}: {stderr}");
     }
     // One iteration per stage from a 10 deg start cannot converge: non-zero unless allowed.
     let (room_source, room_target, _) = synthetic_pair();
@@ -119,7 +119,7 @@ fn register_cli_exits_non_zero_when_not_converged_or_options_are_invalid_and_fla
     let (s2, t2) = (s2.to_str().expect("utf-8"), t2.to_str().expect("utf-8"));
     let out = run(&[s2, t2, "--voxel-m", "0.2", "--max-iterations", "1"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && stderr.contains("did not converge"), "{stderr}");
+    assert!(out.status.code() == Some(4) && stderr.contains("did not converge"), "exit 4 = nothing usable: {stderr}");
     let out = run(&[s2, t2, "--voxel-m", "0.2", "--max-iterations", "1", "--allow-unconverged"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
