@@ -228,22 +228,24 @@ pub(crate) fn summarise(
 ) -> Result<RegistrationResult> {
     let pose = descent.target_from_source;
     let plane = descent.method == IcpMethod::PointToPlane;
+    let anchor_m = || pose.transform_point(centroid(source_m));
+    // Point-to-point with target normals takes its information from a plane pass, so its own pass
+    // needs no `J^T J` (Horn's sums give the count and the RMSE).
+    let plane_information = plane || target.valid_normal_fraction() > 0.0;
     let reusable = descent.last_sums.filter(|_| descent.converged && plane && config.huber_delta_m.is_none());
     let last = match reusable {
         Some(sums) => sums,
         None => {
-            let anchor_m = pose.transform_point(centroid(source_m));
-            let mode = if plane { Accumulate::Plane } else { Accumulate::HornAndJtj };
-            backend.sums(&pose, anchor_m, mode, None)?
+            let mode = match (plane, plane_information) {
+                (true, _) => Accumulate::Plane,
+                (false, true) => Accumulate::Horn,
+                (false, false) => Accumulate::HornAndJtj,
+            };
+            backend.sums(&pose, anchor_m(), mode, None)?
         }
     };
-    let information = match plane || target.valid_normal_fraction() == 0.0 {
-        true => last,
-        false => {
-            let anchor_m = pose.transform_point(centroid(source_m));
-            backend.sums(&pose, anchor_m, Accumulate::Plane, None)?
-        }
-    };
+    let information =
+        if plane || !plane_information { last } else { backend.sums(&pose, anchor_m(), Accumulate::Plane, None)? };
     let jtj = information.jtj();
     let (values, _) = symmetric_eigen(&jtj);
     // Translation block (rows / columns 3..6, metres): its conditioning, unit-free.

@@ -66,9 +66,12 @@ impl Default for MultiScaleConfig {
 impl MultiScaleConfig {
     /// Every option in its valid range (an invalid one is an error before any work, never a NaN).
     pub fn validate(&self) -> Result<()> {
-        let positive = |name: &str, v: f64| match v.is_finite() && v > 0.0 {
-            true => Ok(()),
-            false => Err(Error::InvalidInput(format!("{name} must be positive and finite, got {v}"))),
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::InvalidInput(format!("{name} must be positive and finite, got {v}")))
+            }
         };
         positive("voxel edge (m)", self.voxel_m)?;
         positive("correspondence distance per voxel", self.correspondence_per_voxel)?;

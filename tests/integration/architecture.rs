@@ -125,7 +125,7 @@ fn imported_paths(text: &str, here: &[String]) -> Vec<Vec<String>> {
 fn imports_point_down_and_no_two_files_or_folders_import_each_other() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut problems = Vec::new();
-    for src in [root.join("src"), root.join("render/src")] {
+    for (src, is_lib_crate) in [(root.join("src"), true), (root.join("render/src"), false)] {
         let mut files = Vec::new();
         rust_files(&src, &mut files);
         // The binary is the top floor: it may import any module of the library.
@@ -136,7 +136,6 @@ fn imports_point_down_and_no_two_files_or_folders_import_each_other() {
         for (here, path) in &modules {
             let text = std::fs::read_to_string(path).expect("readable source");
             let top = here.first().cloned().unwrap_or_default();
-            let is_lib_crate = src.ends_with("src") && !src.ends_with("render/src");
             if is_lib_crate && !here.is_empty() && layer_of(&top).is_none() {
                 problems.push(format!("{}: folder `{top}` has no layer in LAYERS", path.display()));
             }
