@@ -9,7 +9,9 @@ use serde_json::{json, Value};
 use super::summary::Summary;
 use crate::project::{KittiCalib, Project};
 use crate::trajectory::sbet::{read_sbet, sbet_to_trajectory, SbetOptions, SbetRecord};
-use crate::trajectory::{detect_trajectory_format, read_trajectory, ReadOptions, Trajectory, TrajectoryFormat};
+use crate::trajectory::{
+    detect_trajectory_format, read_trajectory, unrecognised_trajectory, ReadOptions, Trajectory, TrajectoryFormat,
+};
 use crate::{Error, Result};
 
 /// Summarise a trajectory (SBET, TUM, KITTI, EuRoC, CSV), a KITTI calib file or a project TOML,
@@ -22,10 +24,7 @@ pub fn summarize_trajectory(path: &Path) -> Result<Summary> {
     if ext == "txt" && is_kitti_calib(path)? {
         return summarize_calib(path);
     }
-    let format = detect_trajectory_format(path)?.ok_or_else(|| Error::Unsupported {
-        path: path.to_path_buf(),
-        message: "not a recognised trajectory, KITTI calib or project file".into(),
-    })?;
+    let format = detect_trajectory_format(path)?.ok_or_else(|| unrecognised_trajectory(path))?;
     let mut facts = BTreeMap::new();
     let (name, trajectory) = match format {
         TrajectoryFormat::Sbet => {
@@ -69,9 +68,16 @@ fn kitti_times_beside(path: &Path) -> Option<std::path::PathBuf> {
     [dir.join(format!("{stem}_times.txt")), dir.join("times.txt")].into_iter().find(|p| p.is_file())
 }
 
+/// A `*calib*.txt` file, or one with a line starting with a KITTI calib key.
 fn is_kitti_calib(path: &Path) -> Result<bool> {
-    let text = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    Ok(text.starts_with(b"P0:") || text.starts_with(b"P_rect") || text.starts_with(b"calib_time:"))
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_ascii_lowercase();
+    if name.contains("calib") {
+        return Ok(true);
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    const KEYS: [&[u8]; 8] =
+        [b"P0:", b"P1:", b"P2:", b"P3:", b"P_rect", b"calib_time:", b"R0_rect:", b"Tr_velo_to_cam:"];
+    Ok(bytes.split(|&b| b == b'\n').any(|line| KEYS.iter().any(|k| line.trim_ascii_start().starts_with(k))))
 }
 
 /// Pose count, time span, rates, bounds and path length of a trajectory.

@@ -43,6 +43,13 @@ pub fn read_kitti_bin(path: &Path) -> Result<(PointChunk, u64)> {
         positions_m.push(p);
         reflectance.push(f(3));
     }
+    // A scan with no usable point is degenerate input, not an empty result to carry on with.
+    if n == 0 {
+        return Err(Error::format(path, None, "empty scan: no points (0 bytes, expected 16-byte records)"));
+    }
+    if positions_m.is_empty() {
+        return Err(Error::format(path, None, format!("all {n} records have non-finite coordinates: no points")));
+    }
     if skipped > 0 {
         tracing::warn!("{}: skipped {skipped} records with non-finite coordinates", path.display());
     }

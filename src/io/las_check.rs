@@ -121,10 +121,16 @@ pub(crate) fn check_las_header(path: &Path) -> Result<RawFacts> {
         .checked_add(point_bytes)
         .ok_or_else(|| bad(format!("point count {point_count} overflows the file offsets")))?;
     if !compressed && end_of_points > file_len {
-        return Err(bad(format!(
-            "header claims {point_count} points of {record_len} bytes from byte {offset_to_point_data}: \
-             needs {end_of_points} bytes, file has {file_len} (truncated or corrupt)"
-        )));
+        let first_cut = (file_len - offset_to_point_data) / u64::from(record_len);
+        return Err(Error::format(
+            path,
+            Some(first_cut),
+            format!(
+                "header claims {point_count} points of {record_len} bytes from byte {offset_to_point_data}: \
+                 needs {end_of_points} bytes, file has {file_len}; point record {first_cut} is the first cut off \
+                 (truncated or corrupt)"
+            ),
+        ));
     }
     if is_14 {
         let start_of_first_evlr = le_u64(&h, 235);
@@ -133,8 +139,19 @@ pub(crate) fn check_las_header(path: &Path) -> Result<RawFacts> {
             check_evlr(path, &mut file, start_of_first_evlr, file_len)?;
         }
     }
-    let laz_chunk_count =
-        if compressed { check_laz_chunk_table(path, &mut file, offset_to_point_data, file_len)? } else { None };
+    let mut laz_chunk_count = None;
+    if compressed {
+        let chunk_size = super::laz_check::check_laszip_vlr(path, &mut file, header_size, vlr_count, record_len)?;
+        laz_chunk_count = check_laz_chunk_table(path, &mut file, offset_to_point_data, file_len)?;
+        // Fixed-size chunks hold at most chunks x chunk_size points (the last may be short).
+        if let (Some(chunks), Some(size)) = (laz_chunk_count, chunk_size) {
+            if point_count > chunks.saturating_mul(u64::from(size)) {
+                return Err(bad(format!(
+                    "header claims {point_count} points, the LAZ chunk table holds {chunks} chunks of {size} points"
+                )));
+            }
+        }
+    }
     Ok(RawFacts { point_format_id, compressed, record_len, laz_chunk_count })
 }
 
@@ -161,13 +178,27 @@ fn check_laz_chunk_table(path: &Path, file: &mut File, data_start: u64, file_len
     if read_up_to(file, &mut word).map_err(|e| Error::io(path, e))? < 8 {
         return Err(bad("LAZ point data is missing its chunk table offset".into()));
     }
-    let table_at = i64::from_le_bytes(word);
+    let mut table_at = i64::from_le_bytes(word);
+    let mut where_from = format!("at byte {data_start}");
+    // As laz reads it: an offset not past the point data start (a writer that could not seek back,
+    // -1) is looked for in the file's last 8 bytes; not there either means no table (laz scans).
+    if table_at <= data_start as i64 && file_len >= 8 {
+        file.seek(SeekFrom::Start(file_len - 8)).map_err(|e| Error::io(path, e))?;
+        file.read_exact(&mut word).map_err(|e| Error::io(path, e))?;
+        table_at = i64::from_le_bytes(word);
+        where_from = format!("in the last 8 bytes (byte {})", file_len - 8);
+    }
     let Ok(table_at) = u64::try_from(table_at) else {
         return Ok(None);
-    }; // -1: no table, laz scans
-       // An empty LAZ (zero points) has its table right after the offset word.
+    };
+    if table_at <= data_start {
+        return Ok(None);
+    }
+    // An empty LAZ (zero points) has its table right after the offset word.
     if table_at < data_start + 8 || table_at.saturating_add(8) > file_len {
-        return Err(bad(format!("LAZ chunk table offset {table_at} outside the point data (file {file_len} bytes)")));
+        return Err(bad(format!(
+            "LAZ chunk table offset {table_at} (read {where_from}) outside the point data (file {file_len} bytes)"
+        )));
     }
     file.seek(SeekFrom::Start(table_at)).map_err(|e| Error::io(path, e))?;
     file.read_exact(&mut word).map_err(|e| Error::io(path, e))?;

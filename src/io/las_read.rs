@@ -99,8 +99,21 @@ impl std::fmt::Debug for LasReader {
 
 pub(crate) fn las_error(path: &Path, record: Option<u64>, e: las::Error) -> Error {
     match e {
-        las::Error::Io(io) if io.kind() != std::io::ErrorKind::UnexpectedEof => Error::io(path, io),
-        las::Error::Io(io) => Error::format(path, record, format!("truncated point data: {io}")),
+        las::Error::Io(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            Error::format(path, record, format!("truncated point data: {io}"))
+        }
+        // A seek past what the OS allows or undecodable bytes: an offset or length in the file is
+        // corrupt, not the disk.
+        las::Error::Io(io)
+            if matches!(io.kind(), std::io::ErrorKind::InvalidInput | std::io::ErrorKind::InvalidData) =>
+        {
+            Error::format(
+                path,
+                record,
+                format!("corrupt offset or length in the header, a VLR or the point data: {io}"),
+            )
+        }
+        las::Error::Io(io) => Error::io(path, io),
         other => Error::format(path, record, other.to_string()),
     }
 }
@@ -112,9 +125,18 @@ impl LasReader {
         let open = |parallel: las::LazParallelism| -> Result<las::Reader> {
             let file = File::open(path).map_err(|e| Error::io(path, e))?;
             let options = las::ReaderOptions::default().with_laz_parallelism(parallel);
-            las::Reader::with_options(BufReader::new(file), options).map_err(|e| las_error(path, None, e))
+            las::Reader::with_options(BufReader::new(file), options).map_err(|e| match las_error(path, None, e) {
+                Error::Format { path, record, message } => {
+                    let place = if facts.compressed { "header, VLRs or LAZ chunk table" } else { "header or VLRs" };
+                    Error::Format { path, record, message: format!("{place}: {message}") }
+                }
+                other => other,
+            })
         };
         let mut reader = open(las::LazParallelism::No)?;
+        if facts.compressed {
+            super::laz_check::check_laz_chunks(path, reader.header())?;
+        }
         if facts.compressed && laz_parallel_is_safe(path, reader.header(), facts.laz_chunk_count)? {
             reader = open(las::LazParallelism::Yes)?;
         }

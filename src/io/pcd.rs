@@ -21,7 +21,7 @@ fn check_sizes(path: &Path, meta: &PcdMeta, data: &[u8]) -> Result<()> {
     }
     if meta.width.checked_mul(meta.height) != Some(meta.num_points) {
         return Err(bad(format!(
-            "PCD WIDTH {} x HEIGHT {} differs from POINTS {}",
+            "PCD header: WIDTH {} x HEIGHT {} differs from POINTS {}",
             meta.width, meta.height, meta.num_points
         )));
     }
@@ -140,11 +140,19 @@ pub fn read_pcd(path: &Path) -> Result<(PointChunk, u64)> {
         rgb_u16: rgb.map(|_| Vec::with_capacity(n)),
         ..PointChunk::default()
     };
+    let header_lines = bytes[..data_at].iter().filter(|&&b| b == b'\n').count();
     let reader = DynReader::from_bytes(&bytes).map_err(|e| Error::format(path, None, format!("PCD: {e}")))?;
     let mut skipped = 0u64;
     let mut count = 0usize;
     for (i, rec) in reader.enumerate() {
-        let DynRecord(fields) = rec.map_err(|e| Error::format(path, Some(i as u64), format!("PCD record: {e}")))?;
+        let DynRecord(fields) = rec.map_err(|e| {
+            // ASCII data: one point per line after the header's lines.
+            let line = match meta.data {
+                DataKind::Ascii => format!("line {}: ", header_lines + i + 1),
+                _ => String::new(),
+            };
+            Error::format(path, Some(i as u64), format!("{line}PCD point {i}: {e}"))
+        })?;
         count += 1;
         let get = |k: usize| fields.get(k).and_then(field_f64);
         let (Some(x), Some(y), Some(z)) = (get(ix), get(iy), get(iz)) else {

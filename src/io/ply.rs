@@ -40,7 +40,9 @@ fn check_sizes(path: &Path, header: &Header, payload_len: usize) -> Result<()> {
             }
         }
         if header.encoding == Encoding::Ascii {
-            record = 2 * el.properties.len() as u128; // at least one digit and one separator each
+            // At least one character and a newline per record; a short record is then found by the
+            // line-by-line parse, which names its line.
+            record = 2;
         }
         needed += record * el.count as u128;
         if name == "vertex" {
@@ -52,7 +54,13 @@ fn check_sizes(path: &Path, header: &Header, payload_len: usize) -> Result<()> {
             path,
             None,
             format!(
-                "PLY header promises at least {needed} bytes of elements, the file has {payload_len} after the header"
+                "PLY header promises {} (at least {needed} bytes), the file has {payload_len} bytes after the header",
+                header
+                    .elements
+                    .iter()
+                    .map(|(name, el)| format!("{} {name} elements", el.count))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         ));
     }
@@ -65,8 +73,9 @@ pub fn read_ply(path: &Path) -> Result<(PointChunk, u64)> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let parser = Parser::<DefaultElement>::new();
     let mut reader = Reader::new(Cursor::new(bytes.as_slice()));
-    let header = parser.read_header(&mut reader).map_err(|e| Error::format(path, None, format!("PLY header: {e}")))?;
+    let header = parser.read_header(&mut reader).map_err(|e| super::ply_header::header_error(path, &e))?;
     let payload_at = reader.get_ref().position() as usize;
+    super::ply_header::check_header(path, &header, &bytes[..payload_at])?;
     check_sizes(path, &header, bytes.len().saturating_sub(payload_at))?;
     let vertex_def =
         header.elements.get("vertex").ok_or_else(|| Error::format(path, None, "PLY has no 'vertex' element"))?.clone();

@@ -58,9 +58,16 @@ fn vertex_columns<'a>(
         for ((col, t), name) in columns.iter_mut().zip(&types).zip(vertex.properties.keys()) {
             let token = tokens.next().unwrap_or("");
             if !push_token(col, t, token) {
-                let message = format!("line {line_no}: property {name:?} ({t:?}) cannot be '{token}'");
+                let message = format!("line {line_no}: vertex {record} property {name:?} ({t:?}) cannot be '{token}'");
                 return Err(Error::format(path, Some(record as u64), message));
             }
+        }
+        if let Some(token) = tokens.next() {
+            let message = format!(
+                "line {line_no}: vertex {record} has more values than its {} properties ('{token}')",
+                types.len()
+            );
+            return Err(Error::format(path, Some(record as u64), message));
         }
     }
     Ok(columns)

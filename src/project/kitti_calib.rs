@@ -54,6 +54,9 @@ pub struct KittiCalib {
     pub velodyne_from_imu: Option<DAffine3>,
 }
 
+/// Largest |R^T R - I| entry accepted for the rotation blocks.
+const ROTATION_TOLERANCE: f64 = 1e-3;
+
 fn affine_from_3x4(v: &[f64]) -> DAffine3 {
     let m = DMat3::from_cols_array_2d(&[[v[0], v[1], v[2]], [v[4], v[5], v[6]], [v[8], v[9], v[10]]]).transpose();
     DAffine3::from_mat3_translation(m, DVec3::new(v[3], v[7], v[11]))
@@ -138,13 +141,32 @@ impl KittiCalib {
                 velodyne_from_imu: None,
             }
         };
+        let line_of = |key: &str| entries.get(key).map_or(0, |(line, _)| *line);
         for (i, p) in calib.projections.iter().enumerate() {
             if p[0][0] <= 0.0 || p[1][1] <= 0.0 || p[2][2] != 1.0 {
-                return Err(Error::format(
+                return Err(line_error(
                     path,
-                    None,
+                    line_of(&format!("P{i}")),
                     format!("P{i} is not a rectified projection K[I|t] (expected fx > 0, fy > 0, P[2][2] = 1)"),
                 ));
+            }
+        }
+        let mut rotations = vec![("R0_rect", calib.rectified_from_camera0)];
+        let tr = if calib.kind == KittiCalibKind::Object { "Tr_velo_to_cam" } else { "Tr" };
+        rotations.push((tr, calib.camera0_from_velodyne.matrix3));
+        if let Some(m) = calib.velodyne_from_imu {
+            rotations.push(("Tr_imu_to_velo", m.matrix3));
+        }
+        for (key, m) in rotations {
+            // Printed with 7 digits, honest rotations are orthonormal to ~1e-6.
+            let error =
+                (m.transpose() * m - DMat3::IDENTITY).to_cols_array().iter().fold(0.0f64, |a, e| a.max(e.abs()));
+            if error > ROTATION_TOLERANCE || m.determinant() < 0.0 {
+                let message = format!(
+                    "{key}: the 3x3 block is not a rotation (|R^T R - I| = {error:.3}, det {:.3})",
+                    m.determinant()
+                );
+                return Err(line_error(path, line_of(key), message));
             }
         }
         Ok(calib)

@@ -127,7 +127,7 @@ impl Project {
     /// Parse, resolve relative paths against the TOML's folder, expand LiDAR globs and validate
     /// (missing files and bad values are errors naming the TOML key).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::trajectory::text::read_text(path)?;
         let mut project: Project = toml::from_str(&text).map_err(|e| config(path, e.to_string()))?;
         let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
         project.resolve_and_check(path, &base)?;

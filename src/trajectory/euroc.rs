@@ -22,6 +22,7 @@ pub fn read_euroc(path: &Path) -> Result<Trajectory> {
     let text = read_text(path)?;
     let mut times_s = Vec::new();
     let mut poses = Vec::new();
+    let mut columns: Option<(usize, usize)> = None;
     for (i, line) in data_lines(&text) {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() < 8 {
@@ -30,6 +31,18 @@ pub fn read_euroc(path: &Path) -> Result<Trajectory> {
                 i,
                 format!("expected at least 8 columns (timestamp ns, p xyz, q wxyz), found {}", fields.len()),
             ));
+        }
+        // Extra columns (velocity, biases) are allowed, but every row has as many as the first.
+        match columns {
+            Some((n, first)) if n != fields.len() => {
+                return Err(line_error(
+                    path,
+                    i,
+                    format!("{} columns, line {} has {n} (every row needs the same columns)", fields.len(), first + 1),
+                ))
+            }
+            None => columns = Some((fields.len(), i)),
+            _ => {}
         }
         let ns: i64 = fields[0]
             .parse()

@@ -64,6 +64,9 @@ pub fn detect_trajectory_format(path: &Path) -> Result<Option<TrajectoryFormat>>
     if ext == "sbet" || ext == "out" && name.starts_with("sbet") {
         return Ok(Some(TrajectoryFormat::Sbet));
     }
+    if ext == "tum" {
+        return Ok(Some(TrajectoryFormat::Tum));
+    }
     // Only the head is looked at (a 1 M-pose file need not be read twice); the length from metadata.
     let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
@@ -105,4 +108,33 @@ pub fn detect_trajectory_format(path: &Path) -> Result<Option<TrajectoryFormat>>
         12 => Some(TrajectoryFormat::Kitti),
         _ => None,
     })
+}
+
+/// Why `path` is not a recognised trajectory, naming the line that decided it: the first
+/// non-text byte, the first data line and its field count, or the absence of any data line.
+pub fn unrecognised_trajectory(path: &Path) -> Error {
+    const EXPECTED: &str = "expected a trajectory (TUM: 8 numbers a line, KITTI: 12, EuRoC: '#timestamp' CSV, \
+         georay CSV: a 'time_s,...' header), a KITTI calib or a project file";
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => return Error::io(path, e),
+    };
+    let text_end = std::str::from_utf8(&bytes).map_or_else(|e| e.valid_up_to(), |t| t.len());
+    let control = bytes[..text_end].iter().position(|&b| b.is_ascii_control() && !b.is_ascii_whitespace());
+    let bad_byte = control.or((text_end < bytes.len()).then_some(text_end));
+    let line_of = |at: usize| bytes[..at].iter().filter(|&&b| b == b'\n').count();
+    if let Some(at) = bad_byte {
+        return super::text::line_error(path, line_of(at), format!("byte {at} is not text; {EXPECTED}"));
+    }
+    let text = String::from_utf8_lossy(&bytes);
+    let first = super::text::data_lines(&text).next().map(|(i, line)| {
+        let fields = line.split(|c: char| c.is_whitespace() || c == ',').filter(|f| !f.is_empty()).count();
+        (i, line.chars().take(60).collect::<String>(), fields)
+    });
+    match first {
+        Some((i, shown, fields)) => {
+            super::text::line_error(path, i, format!("'{shown}' has {fields} fields; {EXPECTED}"))
+        }
+        None => Error::format(path, None, format!("no poses: no data line; {EXPECTED}")),
+    }
 }

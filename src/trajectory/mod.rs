@@ -10,5 +10,5 @@ pub mod sbet;
 pub(crate) mod text;
 pub mod tum;
 
-pub use format::{detect_trajectory_format, read_trajectory, ReadOptions, TrajectoryFormat};
+pub use format::{detect_trajectory_format, read_trajectory, unrecognised_trajectory, ReadOptions, TrajectoryFormat};
 pub use interpolate::{Trajectory, TIME_TOLERANCE_S};

@@ -164,6 +164,14 @@ impl SbetRecord {
                 format!("latitude {} rad is outside [-pi/2, pi/2] (expected radians)", self.latitude_rad),
             ));
         }
+        // Longitudes come as [-pi, pi] or [0, 2 pi]; beyond 2 pi they are not radians.
+        if self.longitude_rad.abs() > std::f64::consts::TAU + 1e-9 {
+            return Err(Error::format(
+                path,
+                Some(record),
+                format!("longitude {} rad is outside [-2 pi, 2 pi] (expected radians)", self.longitude_rad),
+            ));
+        }
         Ok(())
     }
 }
@@ -283,7 +291,7 @@ pub fn sbet_world_from_body(record: &SbetRecord, frame: &MappingFrameConverter, 
 /// Convert SBET records to a [`Trajectory`] of `world_from_body` (body = Applanix IMU body frame).
 /// Times must increase strictly (after week-rollover unwrapping); `path` names the source in errors.
 pub fn sbet_to_trajectory(path: &Path, records: &[SbetRecord], options: &SbetOptions) -> Result<Trajectory> {
-    let first = records.first().ok_or_else(|| Error::format(path, None, "no SBET records"))?;
+    let first = records.first().ok_or_else(|| Error::format(path, None, "no poses: no SBET records (empty file)"))?;
     let frame = options.frame.unwrap_or(MappingFrame::LocalEnu { origin: first.geodetic() });
     let converter = MappingFrameConverter::new(frame)?;
     let mut times_s = Vec::with_capacity(records.len());

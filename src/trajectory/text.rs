@@ -6,9 +6,15 @@ use std::path::Path;
 
 use crate::{Error, Result};
 
-/// Read a whole text file, naming it on failure.
+/// Read a whole text file, naming it on failure; bytes that are not UTF-8 are a format error
+/// naming the line and byte offset (an I/O error would blame the disk for a binary file).
 pub(crate) fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line_index = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count();
+        line_error(path, line_index, format!("byte {at} is not UTF-8 text (expected a text file, not binary)"))
+    })
 }
 
 /// A format error at a zero-based line index; the message names the one-based line number.
