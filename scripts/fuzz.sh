@@ -15,7 +15,7 @@
 #
 # CI does not fuzz: `cargo test --release --test integration fuzz_replay` replays every corpus file
 # (no panic; every error names the file and where). New formats add a target there and a seed here.
-# Runs niced (the machine is shared); the corpora are deterministic for a given --rng-seed.
+# Runs niced (the machine is shared); FUZZ_RNG=N picks the first random seed (default 1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -37,7 +37,7 @@ fi
 
 status=0
 for target in "${targets[@]}"; do
-    rng=1
+    rng=${FUZZ_RNG:-1}
     left=$seconds
     # A crash ends the driver: save its last input, then go on with another random seed.
     while [ "$left" -gt 0 ]; do
