@@ -10,6 +10,6 @@ pub use buffers::{
     map_bytes_within_binding, read_buffer, read_mapped, storage_buffer_from, storage_buffer_with_sentinel,
     uniform_buffer, SENTINEL_BYTE,
 };
-pub use context::{AdapterSummary, GpuContext};
+pub use context::{AdapterSummary, GpuContext, GpuOptions, ENV_MAX_BINDING_BYTES, ENV_NO_INT64_ATOMICS};
 pub use pipeline::ComputeKernel;
 pub use resolved::{Compute, ResolvedBackend};

@@ -25,6 +25,7 @@ mod eval_parity;
 mod fuzz_replay;
 mod fuzz_targets;
 mod gpu_context;
+mod gpu_faults;
 mod icp_reduce_backends;
 mod inspect_cli;
 mod io_bad_corpus;
