@@ -55,11 +55,11 @@ def open3d_multiscale(o3d, src, tgt, init):
     return T
 
 
-def georay_register(binary, src_path, tgt_path, init, workdir):
+def georay_register(binary, src_path, tgt_path, init, workdir, extra=()):
     init_path = os.path.join(workdir, "init.txt")
     np.savetxt(init_path, init)
     p = subprocess.run([binary, "register", src_path, tgt_path, "--init", init_path, "--backend", "cpu",
-                        "--voxel-m", str(VOXEL), "--allow-unconverged", "--json"], capture_output=True, text=True)
+                        "--voxel-m", str(VOXEL), "--allow-unconverged", "--json", *extra], capture_output=True, text=True)
     if p.returncode != 0:
         return None, p.stderr.strip().splitlines()[-1]
     j = json.loads(p.stdout)
@@ -71,6 +71,9 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap.add_argument("--georay", default=os.path.join(here, "..", "target", "release", "georay"))
     ap.add_argument("--data", default=os.environ.get("GEORAY_DATA", os.path.join(here, "..", "..", "shared", "data")))
+    ap.add_argument("--georay-arg", action="append", default=[], metavar="ARG",
+                    help="extra argument passed to georay register (repeat for each), to compare settings")
+    ap.add_argument("--only", choices=("georay", "open3d"), help="run one tool only")
     args = ap.parse_args()
     import open3d as o3d
 
@@ -87,8 +90,11 @@ def main():
             init = R @ delta(yaw, dx, dy)
             cells = []
             for name in ("georay", "open3d"):
+                if args.only and name != args.only:
+                    cells.append("-")
+                    continue
                 if name == "georay":
-                    T, note = georay_register(args.georay, src_path, tgt_path, init, work)
+                    T, note = georay_register(args.georay, src_path, tgt_path, init, work, args.georay_arg)
                 else:
                     T, note = open3d_multiscale(o3d, src, tgt, init), ""
                 if T is None:

@@ -16,7 +16,9 @@ mod voxel_hash;
 use serde::Serialize;
 
 pub use icp::{icp, IcpConfig, IcpMethod};
-pub use multiscale::{register, MultiScaleConfig, Registration, RegistrationTimings, StageTimings};
+pub use multiscale::{
+    register, MultiScaleConfig, Registration, RegistrationTimings, StageTimings, COARSE_CORRESPONDENCE_PER_VOXEL,
+};
 pub use normals::{estimate_normals, NormalConfig};
 pub use outliers::{remove_outliers_with_normals, remove_statistical_outliers, CleanedWithNormals, OutlierConfig};
 pub use target::IcpTarget;

@@ -19,6 +19,9 @@ use crate::gpu::ResolvedBackend;
 use crate::kernels::icp_reduce::IcpReducePipeline;
 use crate::{Error, Result};
 
+/// Default reach of the coarse stages, in multiples of their voxel edge (benches/registration_basin.py).
+pub const COARSE_CORRESPONDENCE_PER_VOXEL: f64 = 3.0;
+
 /// Options of [`register`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MultiScaleConfig {
@@ -26,8 +29,12 @@ pub struct MultiScaleConfig {
     pub voxel_m: f64,
     /// Scale factors, coarse to fine (KISS-ICP-style 2.5, 1.5, 1.0).
     pub scales: Vec<f64>,
-    /// Stage correspondence distance = this times the stage's voxel edge.
+    /// Final stage's correspondence distance = this times its voxel edge.
     pub correspondence_per_voxel: f64,
+    /// Every coarser stage's correspondence distance, in multiples of that stage's voxel edge: a
+    /// coarse stage only seeds the next one, and a wider reach there widens the basin (large yaw
+    /// starts) without loosening the final stage's correspondences.
+    pub coarse_correspondence_per_voxel: f64,
     /// ICP options shared by every stage (the last stage's convergence thresholds as given).
     pub icp: IcpConfig,
     /// Every stage but the last stops once its step moves the source centroid less than this
@@ -53,6 +60,7 @@ impl Default for MultiScaleConfig {
             voxel_m: 0.25,
             scales: vec![2.5, 1.5, 1.0],
             correspondence_per_voxel: 3.0,
+            coarse_correspondence_per_voxel: COARSE_CORRESPONDENCE_PER_VOXEL,
             icp: IcpConfig::default(),
             coarse_convergence_per_voxel: 0.01,
             coarse_convergence_rotation_rad: 1e-3,
@@ -75,6 +83,7 @@ impl MultiScaleConfig {
         };
         positive("voxel edge (m)", self.voxel_m)?;
         positive("correspondence distance per voxel", self.correspondence_per_voxel)?;
+        positive("coarse correspondence distance per voxel", self.coarse_correspondence_per_voxel)?;
         if self.scales.is_empty() {
             return Err(Error::InvalidInput("at least one scale is needed".into()));
         }
@@ -265,7 +274,8 @@ pub fn register(
                 target.len()
             )));
         }
-        let indexed = IcpTarget::new(target, normals, config.correspondence_per_voxel * voxel_m)?;
+        let per_voxel = if finest { config.correspondence_per_voxel } else { config.coarse_correspondence_per_voxel };
+        let indexed = IcpTarget::new(target, normals, per_voxel * voxel_m)?;
         let gpu_icp = match (gpu, &pipeline) {
             (Some(ctx), Some(p)) => Some(GpuIcpStage::new(ctx, p, &source, &indexed)?),
             _ => None,

@@ -33,9 +33,13 @@ pub struct Args {
     /// Base voxel edge in metres; the stages use 2.5, 1.5 and 1.0 times it.
     #[arg(long, default_value_t = 0.25)]
     voxel_m: f64,
-    /// Each stage's max correspondence distance, in multiples of that stage's voxel edge.
+    /// The final stage's max correspondence distance, in multiples of its voxel edge.
     #[arg(long, default_value_t = 3.0)]
     correspondence_per_voxel: f64,
+    /// The coarser stages' max correspondence distance, in multiples of each stage's voxel edge
+    /// (a wider reach there widens the basin of large initial errors).
+    #[arg(long, default_value_t = georay::registration::COARSE_CORRESPONDENCE_PER_VOXEL)]
+    coarse_correspondence_per_voxel: f64,
     /// ICP iterations at most, per stage.
     #[arg(long, default_value_t = 50)]
     max_iterations: usize,
@@ -91,6 +95,7 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
     let config = MultiScaleConfig {
         voxel_m: args.voxel_m,
         correspondence_per_voxel: args.correspondence_per_voxel,
+        coarse_correspondence_per_voxel: args.coarse_correspondence_per_voxel,
         icp: IcpConfig {
             method,
             huber_delta_m: args.huber_m,
