@@ -78,6 +78,10 @@ pub struct SimConfig {
     pub days_after_planting: f64,
     /// Platform of the plots scene (the corridor is always driven by the MMS car).
     pub plots_platform: PlotsPlatform,
+    /// Plots whose plants were removed (destructive sampling) before this survey (plots scene).
+    /// Empty by default (and then left out of config.json).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub plots_removed_plot_ids: Vec<u32>,
 }
 
 impl Default for SimConfig {
@@ -101,6 +105,7 @@ impl Default for SimConfig {
             start_time_s: 302_400.0,
             days_after_planting: 30.0,
             plots_platform: PlotsPlatform::Uav,
+            plots_removed_plot_ids: Vec::new(),
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod noise;
 pub mod outputs;
 pub mod platform;
 pub mod plots;
+pub mod plots_series;
 pub mod primitives;
 pub mod registration_truth;
 pub mod rig;

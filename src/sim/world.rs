@@ -4,7 +4,7 @@
 use super::config::{PlotsPlatform, SceneKind, SimConfig};
 use super::corridor::build_corridor;
 use super::platform::Motion;
-use super::plots::build_plots;
+use super::plots::build_plots_sampled;
 use super::rig::{mms_rig, nadir_rig, SimCamera, SimLidar};
 use super::scene::Scene;
 use crate::geometry::Mounting;
@@ -39,7 +39,7 @@ pub fn build_world(cfg: &SimConfig) -> World {
                 PlotsPlatform::Tractor => Motion::tractor(cfg.start_time_s, pcfg.plot_size_m[1] + 0.5 * pcfg.alley_m),
             };
             let duration_s = ((cfg.length_m + 5.0) / motion.speed_mps).max(1.0);
-            (build_plots(&pcfg), motion, nadir_rig(w, h), duration_s)
+            (build_plots_sampled(&pcfg, &cfg.plots_removed_plot_ids), motion, nadir_rig(w, h), duration_s)
         }
     };
     World { scene, motion, cameras, lidars, start_s: cfg.start_time_s, end_s: cfg.start_time_s + duration_s }

@@ -38,7 +38,7 @@ fn is_png(path: &std::path::Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
 }
 
-fn parse_point(text: &str) -> Result<DVec3, String> {
+pub fn parse_point(text: &str) -> Result<DVec3, String> {
     let values: Vec<f64> =
         text.split(',').map(|v| v.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|e| e.to_string())?;
     match values.as_slice() {

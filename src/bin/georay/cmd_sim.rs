@@ -52,9 +52,17 @@ pub struct Args {
     /// Do not write the KITTI-format scan sequence.
     #[arg(long)]
     no_kitti: bool,
-    /// Days after planting (plots).
-    #[arg(long, default_value_t = 30.0)]
-    days_after_planting: f64,
+    /// Days after planting (plots): one value, or with --dates the comma-separated list of the
+    /// survey dates (increasing).
+    /// [default: 30]
+    #[arg(long, value_delimiter = ',')]
+    days_after_planting: Option<Vec<f64>>,
+    /// Plots: survey the trial on this many dates with both platforms (UAV and tractor), each date
+    /// and platform its own dataset and project.toml under OUT/<date>_<platform>/, plus
+    /// OUT/layout.geojson (the plot polygons, WGS84) and OUT/truth/ (plots and plant rows per
+    /// date). Without --days-after-planting the dates are 16, 30, 44... days after planting.
+    #[arg(long)]
+    dates: Option<usize>,
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
@@ -84,16 +92,58 @@ impl Args {
             imu_noise: !self.no_imu_noise,
             kitti_sequence: !self.no_kitti,
             surface_ids: self.surface_ids,
-            days_after_planting: self.days_after_planting,
+            days_after_planting: self.days_after_planting.as_ref().and_then(|d| d.first().copied()).unwrap_or(30.0),
             plots_platform: self.platform,
             ..SimConfig::default()
         })
     }
 }
 
+/// The survey dates of a plot series (days after planting), or None for a single dataset.
+fn series_days(args: &Args) -> anyhow::Result<Option<Vec<f64>>> {
+    let Some(n) = args.dates else { return Ok(None) };
+    anyhow::ensure!(args.scene == SceneKind::Plots, "--dates needs --scene plots");
+    anyhow::ensure!((1..=20).contains(&n), "--dates must be 1..20, got {n}");
+    let Some(days) = &args.days_after_planting else {
+        return Ok(Some(georay::sim::plots_series::default_days_after_planting(n)));
+    };
+    anyhow::ensure!(days.len() == n, "--dates {n} but --days-after-planting lists {} values", days.len());
+    Ok(Some(days.clone()))
+}
+
+fn run_series(args: &Args, cfg: &SimConfig, days: &[f64]) -> anyhow::Result<()> {
+    let bar = crate::progress::spinner(!args.json);
+    let summary = georay::sim::plots_series::generate_plot_series(cfg, days, &args.out, &mut |msg| {
+        bar.set_message(msg.to_string())
+    })?;
+    bar.finish_and_clear();
+    if args.json {
+        return crate::emit(&serde_json::to_string_pretty(&summary)?);
+    }
+    crate::emit(&format!("wrote {} datasets to {}", summary.datasets.len(), summary.out_dir.display()))?;
+    for d in &summary.datasets {
+        crate::emit(&format!(
+            "  {} {:>7}  {:>3} days  {} LiDAR points, {} images: {}",
+            d.date,
+            d.platform,
+            d.days_after_planting,
+            d.lidar_points,
+            d.images,
+            d.project.display()
+        ))?;
+    }
+    crate::emit(&format!("layout: {}", summary.layout.display()))
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = args.config()?;
     georay::io::check_output_dir(&args.out)?;
+    if let Some(days) = series_days(&args)? {
+        return run_series(&args, &cfg, &days);
+    }
+    if let Some(days) = args.days_after_planting.as_ref().filter(|d| d.len() > 1) {
+        anyhow::bail!("--days-after-planting lists {} dates: add --dates {}", days.len(), days.len());
+    }
     let bar = crate::progress::spinner(!args.json);
     let summary = generate(&cfg, &args.out, &mut |msg| bar.set_message(msg.to_string()))?;
     bar.finish_and_clear();
