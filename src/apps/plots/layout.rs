@@ -92,6 +92,9 @@ impl Layout {
             if ring.iter().any(|p| !p.is_finite()) {
                 return Err(bad(path, &r.location, &r.id, "a coordinate is not finite"));
             }
+            if let Some((i, j)) = (ring.len() >= 3).then(|| self_intersection(&ring)).flatten() {
+                return Err(bad(path, &r.location, &r.id, format!("self-intersecting: edge {i} crosses edge {j}")));
+            }
             if ring.len() < 3 || area_m2(&ring) < MIN_PLOT_AREA_M2 {
                 return Err(bad(
                     path,
@@ -99,9 +102,6 @@ impl Layout {
                     &r.id,
                     format!("empty plot: {} distinct vertices, area {:.6} m2", ring.len(), area_m2(&ring)),
                 ));
-            }
-            if let Some((i, j)) = self_intersection(&ring) {
-                return Err(bad(path, &r.location, &r.id, format!("self-intersecting: edge {i} crosses edge {j}")));
             }
             if super::polygon::twice_signed_area_m2(&ring) < 0.0 {
                 ring.reverse();

@@ -112,6 +112,15 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
     let bar = crate::progress::spinner(!args.json);
     let (datasets, frame) = load_datasets(&args.projects)?;
     let layout = Layout::load(&args.layout, crs, frame)?;
+    let selection = match (&args.point, &args.plot) {
+        (Some(p), _) => Selection::Point(*p),
+        (None, Some(id)) => Selection::Plot(id.clone()),
+        (None, None) => return Err(usage("give --point X,Y,Z or --plot ID".into())),
+    };
+    if let Selection::Point(_) = selection {
+        // A point outside every plot is refused before any statistics are computed.
+        resolve(&layout, &selection, |_| None)?;
+    }
     let options = PlotStatsOptions {
         ground_cell_m: args.ground_cell_m,
         canopy_min_height_m: args.canopy_min_height_m,
@@ -136,11 +145,6 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             ),
         }));
     }
-    let selection = match (&args.point, &args.plot) {
-        (Some(p), _) => Selection::Point(*p),
-        (None, Some(id)) => Selection::Plot(id.clone()),
-        (None, None) => return Err(usage("give --point X,Y,Z or --plot ID".into())),
-    };
     let ground_z = |plot: usize| {
         let values: Vec<f64> = stats.iter().filter_map(|s| s.plots.get(plot).and_then(|p| p.ground_z_m)).collect();
         (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
