@@ -17,7 +17,7 @@ use crate::Result;
 /// Points within this distance outside the plot's bounds are drawn too, metres.
 pub const VIEW_MARGIN_M: f64 = 1.0;
 /// At most this many points are drawn (every k-th beyond it).
-pub const MAX_VIEW_POINTS: usize = 600_000;
+pub const MAX_VIEW_POINTS: usize = 300_000;
 /// Size of the 3D view, pixels.
 pub const VIEW3D_SIZE_PX: [u32; 2] = [960, 640];
 /// Colour scale top, metres above ground (fixed so dates compare).

@@ -16,6 +16,8 @@ pub struct GroundGrid {
     pub size: [usize; 2],
     /// Lowest z per cell, row-major; +inf where no point fell.
     lowest_z_m: Vec<f64>,
+    /// The ground height of each cell once [`Self::finish`] ran (NaN: none), row-major.
+    ground_z_m: Vec<f64>,
 }
 
 impl GroundGrid {
@@ -23,7 +25,7 @@ impl GroundGrid {
     pub fn new(lo: DVec2, hi: DVec2, cell_m: f64) -> Self {
         let size =
             [((hi.x - lo.x) / cell_m).ceil().max(1.0) as usize, ((hi.y - lo.y) / cell_m).ceil().max(1.0) as usize];
-        Self { cell_m, origin_m: lo, size, lowest_z_m: vec![f64::INFINITY; size[0] * size[1]] }
+        Self { cell_m, origin_m: lo, size, lowest_z_m: vec![f64::INFINITY; size[0] * size[1]], ground_z_m: Vec::new() }
     }
 
     fn cell(&self, xy: DVec2) -> Option<(usize, usize)> {
@@ -34,16 +36,39 @@ impl GroundGrid {
 
     /// Takes a point into the model (points outside the grid are ignored).
     pub fn add(&mut self, p: DVec3) {
+        if !self.ground_z_m.is_empty() {
+            return;
+        }
         if let Some((x, y)) = self.cell(p.truncate()) {
             let z = &mut self.lowest_z_m[y * self.size[0] + x];
             *z = z.min(p.z);
         }
     }
 
-    /// Ground height under `xy`: the lower quartile (nearest rank below) of the lowest points of
-    /// the non-empty cells within [`WINDOW_CELLS`] cells; None where all are empty or outside.
+    /// Freezes the model: every cell's ground height computed once ([`Self::ground_z_m`] is then
+    /// a lookup). Points added later are ignored.
+    pub fn finish(&mut self) {
+        let mut ground = vec![f64::NAN; self.lowest_z_m.len()];
+        for y in 0..self.size[1] {
+            for x in 0..self.size[0] {
+                ground[y * self.size[0] + x] = self.window_quartile(x, y).unwrap_or(f64::NAN);
+            }
+        }
+        self.ground_z_m = ground;
+    }
+
+    /// Ground height under `xy` (see [`Self::window_quartile`]); None where there is none.
     pub fn ground_z_m(&self, xy: DVec2) -> Option<f64> {
         let (cx, cy) = self.cell(xy)?;
+        match self.ground_z_m.get(cy * self.size[0] + cx) {
+            Some(z) => Some(*z).filter(|z| !z.is_nan()),
+            None => self.window_quartile(cx, cy),
+        }
+    }
+
+    /// The ground height of cell (cx, cy): the lower quartile (nearest rank below) of the lowest points of
+    /// the non-empty cells within [`WINDOW_CELLS`] cells; None where all are empty or outside.
+    fn window_quartile(&self, cx: usize, cy: usize) -> Option<f64> {
         let mut near = [0.0f64; (2 * WINDOW_CELLS + 1) * (2 * WINDOW_CELLS + 1)];
         let mut n = 0;
         let r = WINDOW_CELLS;

@@ -77,6 +77,7 @@ pub fn plot_stats(layout: &Layout, lidar_files: &[PathBuf], options: &PlotStatsO
             chunk.positions_m.iter().for_each(|p| ground.add(*p));
         }
     }
+    ground.finish();
     // Pass 2: each point's plot and height bin.
     let bins = (options.max_height_m / options.histogram_bin_m).ceil().max(1.0) as usize + 1;
     let n = layout.plots.len();
