@@ -99,3 +99,25 @@ fn bad_layouts_exit_3_naming_the_problem() {
     assert_eq!(code, 3, "{stderr}");
     assert!(stderr.contains("feature 1 (plot_id \"0\"): duplicate plot_id (also feature 0)"), "{stderr}");
 }
+
+#[test]
+fn sim_dates_usage_errors_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, expected) in [
+        (vec!["--scene", "plots", "--dates", "2", "--days-after-planting", "10,20,30"], "lists 3 values"),
+        (vec!["--scene", "corridor", "--dates", "2"], "needs --scene plots"),
+        (vec!["--scene", "plots", "--days-after-planting", "10,20"], "add --dates 2"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_georay"))
+            .arg("sim")
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path().join("sim"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!dir.path().join("sim/project.toml").exists(), "{args:?}: nothing written");
+    }
+}

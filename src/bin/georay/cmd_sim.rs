@@ -101,13 +101,20 @@ impl Args {
 
 /// The survey dates of a plot series (days after planting), or None for a single dataset.
 fn series_days(args: &Args) -> anyhow::Result<Option<Vec<f64>>> {
+    let usage = |message: String| anyhow::Error::new(crate::exit_code::Exit { code: crate::exit_code::USAGE, message });
     let Some(n) = args.dates else { return Ok(None) };
-    anyhow::ensure!(args.scene == SceneKind::Plots, "--dates needs --scene plots");
-    anyhow::ensure!((1..=20).contains(&n), "--dates must be 1..20, got {n}");
+    if args.scene != SceneKind::Plots {
+        return Err(usage("--dates needs --scene plots".into()));
+    }
+    if !(1..=20).contains(&n) {
+        return Err(usage(format!("--dates must be 1..20, got {n}")));
+    }
     let Some(days) = &args.days_after_planting else {
         return Ok(Some(georay::sim::plots_series::default_days_after_planting(n)));
     };
-    anyhow::ensure!(days.len() == n, "--dates {n} but --days-after-planting lists {} values", days.len());
+    if days.len() != n {
+        return Err(usage(format!("--dates {n} but --days-after-planting lists {} values", days.len())));
+    }
     Ok(Some(days.clone()))
 }
 
@@ -142,7 +149,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return run_series(&args, &cfg, &days);
     }
     if let Some(days) = args.days_after_planting.as_ref().filter(|d| d.len() > 1) {
-        anyhow::bail!("--days-after-planting lists {} dates: add --dates {}", days.len(), days.len());
+        let message = format!("--days-after-planting lists {} dates: add --dates {}", days.len(), days.len());
+        return Err(anyhow::Error::new(crate::exit_code::Exit { code: crate::exit_code::USAGE, message }));
     }
     let bar = crate::progress::spinner(!args.json);
     let summary = generate(&cfg, &args.out, &mut |msg| bar.set_message(msg.to_string()))?;
