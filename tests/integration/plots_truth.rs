@@ -209,3 +209,18 @@ fn near_border(camera: &Camera, px: DVec2) -> bool {
     let (w, h) = (f64::from(camera.width_px), f64::from(camera.height_px));
     x < 1.0 || y < 1.0 || x > w - 2.0 || y > h - 2.0
 }
+
+#[test]
+fn statistics_do_not_depend_on_the_chunk_size() {
+    use georay::apps::plots::datasets::load_datasets;
+    use georay::apps::plots::layout::{Layout, LayoutCrs};
+    use georay::apps::plots::stats::{plot_stats, PlotStatsOptions};
+    let s = series();
+    let (datasets, frame) = load_datasets(&projects()[..1]).unwrap();
+    let layout = Layout::load(&s.dir.join("trial/layout.geojson"), LayoutCrs::Wgs84, frame).unwrap();
+    let files = datasets[0].lidar_files();
+    let big = plot_stats(&layout, &files, &PlotStatsOptions::default()).unwrap();
+    let small = plot_stats(&layout, &files, &PlotStatsOptions { chunk_points: 9_999, ..Default::default() }).unwrap();
+    assert_eq!(big, small, "same statistics whatever the chunk size");
+    assert!(big.iter().all(|p| p.points > 0));
+}
