@@ -3,6 +3,7 @@
 
 pub mod backproject;
 pub mod camera_mask;
+pub mod check_point_file;
 pub mod colorize;
 pub mod colorize_blend;
 pub mod colorize_images;
@@ -12,5 +13,6 @@ pub mod image_catalog;
 pub mod intersect;
 pub mod projection;
 pub mod qc;
+pub mod qc_observed;
 pub mod sensors;
 pub mod visibility;

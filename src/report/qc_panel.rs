@@ -21,9 +21,35 @@ const CHART_HEIGHT_PX: u32 = 200;
 /// Error vectors are drawn magnified so that the largest is about this long, pixels.
 const VECTOR_TARGET_PX: f64 = 40.0;
 
+/// What the two pixels of a [`QcPair`] are, for the picture's key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PanelKey {
+    /// `true_px` (drawn as a green cross).
+    pub reference: &'static str,
+    /// `backprojected_px` (drawn as a magenta circle).
+    pub compared: &'static str,
+}
+
+/// Truth mode: true pixel vs the delivered calibration's backprojection.
+pub const TRUTH_KEY: PanelKey =
+    PanelKey { reference: "true pixel (true calibration)", compared: "backprojected (delivered calibration)" };
+/// Real data: the measured pixel vs the surveyed point projected with the delivered calibration.
+pub const MEASURED_KEY: PanelKey =
+    PanelKey { reference: "measured pixel", compared: "surveyed point projected (delivered calibration)" };
+
 /// Writes `qc_<camera>.png` into `out_dir` for every camera of `catalog` with at least one pair
 /// ([`camera_panel`]); returns the PNGs in camera order.
 pub fn write_qc_pngs(catalog: &ImageCatalog, pairs: &[QcPair], out_dir: &Path) -> Result<Vec<PathBuf>> {
+    write_keyed_qc_pngs(catalog, pairs, out_dir, &TRUTH_KEY)
+}
+
+/// [`write_qc_pngs`] with the key naming what the pixels are.
+pub fn write_keyed_qc_pngs(
+    catalog: &ImageCatalog,
+    pairs: &[QcPair],
+    out_dir: &Path,
+    key: &PanelKey,
+) -> Result<Vec<PathBuf>> {
     let font = font()?;
     let mut pngs = Vec::new();
     for (ci, camera) in catalog.cameras.iter().enumerate() {
@@ -33,7 +59,7 @@ pub fn write_qc_pngs(catalog: &ImageCatalog, pairs: &[QcPair], out_dir: &Path) -
             continue;
         }
         let png = out_dir.join(format!("qc_{}", snapshot_name(&camera.name, "chart")).replace("_chart.png", ".png"));
-        save_png(&png, &camera_panel(catalog, ci, &mine, &font)?)?;
+        save_png(&png, &camera_panel(catalog, ci, &mine, &font, key)?)?;
         pngs.push(png);
     }
     Ok(pngs)
@@ -51,7 +77,13 @@ fn magnification(max_error_px: f64) -> f64 {
 
 /// The camera's picture: title, its image with the most pairs (true pixel green, backprojected
 /// magenta, magnified error vector yellow, a key), and a bar chart of the mean error per image.
-pub fn camera_panel(catalog: &ImageCatalog, ci: usize, pairs: &[&QcPair], font: &Font) -> Result<RgbaImage> {
+pub fn camera_panel(
+    catalog: &ImageCatalog,
+    ci: usize,
+    pairs: &[&QcPair],
+    font: &Font,
+    key: &PanelKey,
+) -> Result<RgbaImage> {
     let mut per_image: BTreeMap<usize, (usize, f64, f64)> = BTreeMap::new();
     for p in pairs {
         let e = per_image.entry(p.image_index).or_default();
@@ -98,8 +130,8 @@ pub fn camera_panel(catalog: &ImageCatalog, ci: usize, pairs: &[&QcPair], font: 
     }
     let key_x = x0 as f32 + 6.0;
     let key_y = (title_h + photo.height) as f32 - 3.0 * (TEXT_PX + 6.0) - 4.0;
-    draw_label(&mut canvas, font, "+ true pixel (true calibration)", Vec2::new(key_x, key_y), GREEN);
-    let bp_key = "o backprojected (delivered calibration)";
+    draw_label(&mut canvas, font, &format!("+ {}", key.reference), Vec2::new(key_x, key_y), GREEN);
+    let bp_key = &format!("o {}", key.compared);
     draw_label(&mut canvas, font, bp_key, Vec2::new(key_x, key_y + TEXT_PX + 6.0), MAGENTA);
     let vec_key = format!("- error vector, magnified x{k}");
     draw_label(&mut canvas, font, &vec_key, Vec2::new(key_x, key_y + 2.0 * (TEXT_PX + 6.0)), YELLOW);
@@ -120,7 +152,7 @@ fn bar_chart(
         (70i32, canvas.width as i32 - 20, top as i32 + 34, (top + CHART_HEIGHT_PX) as i32 - 30);
     let plot_h = (bottom - top_px).max(1);
     let y_max = per_image.values().map(|v| v.1 / v.0.max(1) as f64).fold(0.0, f64::max).max(1e-3) * 1.1;
-    let heading = "mean reprojection disagreement per image, px";
+    let heading = "mean pixel distance per image, px";
     draw_label(canvas, font, heading, Vec2::new(left as f32, top as f32 + 8.0), WHITE);
     stroke_rect(canvas, Rect::new(left, top_px, (right - left) as u32, plot_h as u32), 1, [160, 160, 160, 255]);
     let n = per_image.len().max(1) as i32;

@@ -93,6 +93,13 @@ pub fn generate(cfg: &SimConfig, out_dir: &Path, progress: &mut dyn FnMut(&str))
     let (images, image_pixels) = write_cameras(&world, cfg, out_dir, &mut files, progress)?;
     let (lidar_points, lidar_files, kitti_scans) = write_lidars(&world, cfg, &measured, out_dir, &mut files, progress)?;
     super::truth::write_ground_truth(&world, cfg, out_dir, &mut files)?;
+    if cfg.scene == super::config::SceneKind::Corridor {
+        // A file beside the others, left out of index.json's list so every earlier output stays
+        // byte for byte what it was.
+        let times: Vec<Vec<f64>> = world.cameras.iter().map(|c| image_times(&world, c)).collect();
+        let check_points = super::check_points::simulate_check_points(&world, cfg.seed, out_dir, &times)?;
+        check_points.write_json(&out_dir.join("check_points.json"))?;
+    }
     let project = super::truth::write_project(&world, cfg, out_dir, &lidar_files)?;
     files.push(project.clone());
     let summary = SimSummary {

@@ -1,6 +1,7 @@
 //! Synthetic mobile-mapping worlds with exact ground truth: scenes, platforms, LiDAR and cameras.
 
 pub mod camera_render;
+pub mod check_points;
 pub mod config;
 pub mod corridor;
 pub mod generate;

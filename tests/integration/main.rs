@@ -36,6 +36,7 @@ mod project_files;
 mod project_image_times;
 mod project_points_backends;
 mod qc_backproject;
+mod qc_check_points;
 mod qc_snapshots;
 mod registration;
 mod shader_validation;

@@ -14,6 +14,8 @@ pub const USAGE: u8 = 2;
 pub const BAD_INPUT: u8 = 3;
 /// The command ran but produced nothing usable (ICP did not converge, no point colored).
 pub const NOTHING_PRODUCED: u8 = 4;
+/// QC ran and wrote its report, and a check failed its tolerance (`georay qc` on check points).
+pub const QC_FAILED: u8 = 5;
 /// Interrupted by SIGINT (128 + 2); temporary outputs were removed.
 pub const INTERRUPTED: u8 = 130;
 /// Terminated by SIGTERM (128 + 15); temporary outputs were removed.
