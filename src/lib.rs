@@ -41,6 +41,7 @@ pub mod project;
 #[cfg(feature = "reference")]
 pub mod reference;
 pub mod registration;
+pub mod render_jobs;
 pub mod report;
 pub mod sim;
 pub mod trajectory;

@@ -303,9 +303,9 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     serde_json::from_str(&text).map_err(|e| Error::format(path, None, e.to_string()))
 }
 
-/// QC of a simulated dataset: the delivered project against `ground_truth/` beside it (true
-/// calibration, true trajectory), on the lane-dash corners.
-pub fn sim_calibration_qc(project_path: &Path, options: &QcOptions) -> Result<QcReport> {
+/// The delivered and true catalogues of a simulated dataset and its lane-dash corners, from
+/// `ground_truth/` beside the project (true calibration, true trajectory, lanes).
+pub fn sim_qc_inputs(project_path: &Path) -> Result<(ImageCatalog, ImageCatalog, Vec<CheckPoint>)> {
     let project = Project::load(project_path)?;
     let dir = project_path.parent().unwrap_or_else(|| Path::new(".")).join("ground_truth");
     let delivered_trajectory = super::sensors::project_trajectory(&project)?;
@@ -314,5 +314,12 @@ pub fn sim_calibration_qc(project_path: &Path, options: &QcOptions) -> Result<Qc
     let true_project = with_camera_mountings(&project, &read_true_calibration(&dir.join("calibration_true.json"))?)?;
     let delivered = ImageCatalog::from_project(&project, &delivered_trajectory)?;
     let truth = ImageCatalog::from_project(&true_project, &true_trajectory)?;
-    calibration_qc(&delivered, &truth, &lane_dash_corners(&dir.join("lanes.json"))?, options)
+    Ok((delivered, truth, lane_dash_corners(&dir.join("lanes.json"))?))
+}
+
+/// QC of a simulated dataset: the delivered project against `ground_truth/` beside it (true
+/// calibration, true trajectory), on the lane-dash corners.
+pub fn sim_calibration_qc(project_path: &Path, options: &QcOptions) -> Result<QcReport> {
+    let (delivered, truth, check_points) = sim_qc_inputs(project_path)?;
+    calibration_qc(&delivered, &truth, &check_points, options)
 }

@@ -1,10 +1,12 @@
-//! Project files (TOML) describing datasets: platform, trajectory, LiDARs and cameras with calibration.
+//! Project files (TOML) describing datasets: platform, trajectory, LiDARs and cameras with calibration;
+//! and which shard of a job this process runs.
 
 mod glob;
 mod image_times;
 pub mod kitti_calib;
 pub mod project_file;
 mod sensor_spec;
+pub mod shard_index;
 mod trajectory_spec;
 mod validate;
 

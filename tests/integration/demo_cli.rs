@@ -65,6 +65,12 @@ fn demo_runs_on_the_gpu_backend_and_indexes_its_outputs() {
     let saturated = picture.pixels().filter(|p| p.0.iter().max().unwrap() - p.0.iter().min().unwrap() > 60).count();
     assert!(saturated > 5_000, "{saturated} saturated pixels in the coloured view: {view}");
     assert!(view["points_drawn"].as_u64().unwrap() * 2 >= points_in - 1, "every 2nd point drawn: {view}");
+    // The QC report folder: its page, its data, and the simulator's check points passing QC.
+    let report = &index["report"];
+    assert!(std::path::Path::new(report["index_html"].as_str().unwrap()).is_file(), "{report}");
+    assert!(std::path::Path::new(report["report_json"].as_str().unwrap()).is_file(), "{report}");
+    assert!(report["figures"].as_u64().unwrap() >= 10, "{report}");
+    assert_eq!(report["qc_verdict"], "pass", "{report}");
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
     assert_eq!(on_disk, index, "index.json matches the printed summary");

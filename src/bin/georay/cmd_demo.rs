@@ -9,7 +9,7 @@ use georay::sim::{generate, SimConfig};
 use georay::Backend;
 use serde::Serialize;
 
-use crate::demo_steps::{self, ColorizeStep, IcpStep, OverlayStep, QcStep};
+use crate::demo_steps::{self, ColorizeStep, IcpStep, OverlayStep, QcStep, ReportStep};
 use crate::device::Device;
 
 /// Arguments of `georay demo`.
@@ -38,6 +38,7 @@ struct DemoIndex {
     registration: IcpStep,
     calibration_qc: QcStep,
     colorize: ColorizeStep,
+    report: ReportStep,
     /// wgpu devices this process created (at most one: every step shares it).
     devices_created: usize,
     total_s: f64,
@@ -59,6 +60,8 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
     let calibration_qc = demo_steps::qc(&summary.project, &args.out)?;
     bar.set_message("colourising the LiDAR from the images (occlusion-tested)");
     let colorize = demo_steps::colorize(&summary.project, &args.out, resolved, device)?;
+    bar.set_message("writing the QC report (HTML + PNG + JSON)");
+    let report = demo_steps::report(&summary.project, &colorize.output, &args.out, device)?;
     bar.finish_and_clear();
     let index = DemoIndex {
         dataset,
@@ -71,6 +74,7 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         registration,
         calibration_qc,
         colorize,
+        report,
         devices_created: GpuContext::devices_created(),
         total_s: start.elapsed().as_secs_f64(),
     };
@@ -91,6 +95,7 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
              QC           {} check observations, mean {:.2} px, max {:.2} px: {}\n  \
              colorize     {} of {} points coloured from {} images: {}\n  \
              picture      {}\n  \
+             report       {} ({} figures, QC verdict {})\n  \
              index        {} (total {:.1} s)",
             index.lidar_points,
             index.images,
@@ -115,6 +120,9 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
                 || format!("skipped ({})", c.view_skipped.as_deref().unwrap_or("?")),
                 |v| v.png.display().to_string()
             ),
+            index.report.index_html.display(),
+            index.report.figures,
+            index.report.qc_verdict,
             index_path.display(),
             index.total_s
         ))?;

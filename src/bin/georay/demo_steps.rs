@@ -159,3 +159,35 @@ pub fn colorize(
     };
     Ok(ColorizeStep { output, summary, view, view_skipped })
 }
+
+#[derive(Serialize)]
+pub struct ReportStep {
+    pub index_html: PathBuf,
+    pub report_json: PathBuf,
+    pub figures: usize,
+    /// QC verdict of the simulator's check points (`pass` / `fail`).
+    pub qc_verdict: String,
+}
+
+/// The QC report folder of the corridor (check_points.json beside the project, the colorized cloud).
+pub fn report(project_path: &Path, colored: &Path, out: &Path, device: &Device) -> anyhow::Result<ReportStep> {
+    use georay::report::html_report::{write_report, ReportInputs, ReportOptions};
+    let inputs = ReportInputs {
+        projects: vec![project_path.to_path_buf()],
+        colorized: Some(colored.to_path_buf()),
+        ..ReportInputs::default()
+    };
+    let ctx = device.get().map_err(|e| e.to_string());
+    let (report, files) = write_report(ctx, &inputs, &ReportOptions::default(), &out.join("report"), &mut |_| {})?;
+    let qc_verdict = match report.qc_passed() {
+        Some(true) => "pass",
+        Some(false) => "fail",
+        None => "none",
+    };
+    Ok(ReportStep {
+        index_html: files.index_html,
+        report_json: files.report_json,
+        figures: files.figures,
+        qc_verdict: qc_verdict.into(),
+    })
+}

@@ -9,6 +9,8 @@ mod cmd_inspect;
 mod cmd_intersect;
 mod cmd_qc;
 mod cmd_register;
+mod cmd_render;
+mod cmd_report;
 mod cmd_sim;
 mod demo_steps;
 mod device;
@@ -44,6 +46,10 @@ enum Command {
     Intersect(cmd_intersect::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
+    /// Batch rendering of a job file's views (tiles, perspectives, fly-through, overlays), sharded.
+    Render(cmd_render::Args),
+    /// The QC report folder (index.html + PNGs + report.json) of one or more projects.
+    Report(cmd_report::Args),
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
     /// trajectories, KITTI calib, images, EXR, project TOML.
     Inspect(cmd_inspect::Args),
@@ -98,6 +104,8 @@ fn main() -> ExitCode {
         Command::Backproject(args) => cmd_backproject::run(args),
         Command::Intersect(args) => cmd_intersect::run(args, &device),
         Command::Qc(args) => cmd_qc::run(args),
+        Command::Report(args) => cmd_report::run(args, &device),
+        Command::Render(args) => cmd_render::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
     };
     match result {
