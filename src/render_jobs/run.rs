@@ -21,8 +21,11 @@ use crate::report::depth_overlay::draw_depth_dots;
 use crate::report::draw::{load_image, render_error, save_png};
 use crate::Result;
 
-/// Views rendered per streaming pass: memory holds the points of this many views' regions.
+/// Views rendered per streaming pass at most.
 pub const BATCH_VIEWS: usize = 8;
+/// Points a batch may hold over its views' regions (a view alone may exceed it): with
+/// [`BATCH_VIEWS`] this bounds memory whatever the corridor length (24 bytes a point: ~380 MB).
+pub const MAX_BATCH_POINTS: u64 = 16_000_000;
 /// Points read per chunk.
 const CHUNK_POINTS: usize = 1 << 20;
 
@@ -69,7 +72,8 @@ pub fn run_render_job(
         points_drawn: 0,
         written: Vec::new(),
     };
-    for batch in todo.chunks(BATCH_VIEWS) {
+    for batch in batches(&todo, &files)? {
+        let batch = batch.as_slice();
         let mut regions: Vec<Vec<DVec3>> = vec![Vec::new(); batch.len()];
         if batch.iter().any(|v| !matches!(v.camera, ViewCamera::Overlay { .. })) {
             for f in &files {
@@ -111,6 +115,38 @@ pub fn run_render_job(
         }
     }
     Ok(summary)
+}
+
+/// `views` grouped in order into batches of at most [`BATCH_VIEWS`] views and
+/// [`MAX_BATCH_POINTS`] region points (counted in one streaming pass; a single view may exceed it).
+fn batches<'a>(views: &[&'a PlannedView], files: &[PathBuf]) -> Result<Vec<Vec<&'a PlannedView>>> {
+    let mut counts = vec![0u64; views.len()];
+    if views.iter().any(|v| !matches!(v.camera, ViewCamera::Overlay { .. })) {
+        for f in files {
+            let mut reader = open_point_cloud(f)?;
+            while let Some(chunk) = reader.next_chunk(CHUNK_POINTS)? {
+                for &p in &chunk.positions_m {
+                    for (n, view) in counts.iter_mut().zip(views) {
+                        *n += u64::from(view.wants(p));
+                    }
+                }
+            }
+        }
+    }
+    let (mut out, mut current, mut held): (Vec<Vec<&PlannedView>>, Vec<&PlannedView>, u64) =
+        (Vec::new(), Vec::new(), 0);
+    for (&view, &n) in views.iter().zip(&counts) {
+        if !current.is_empty() && (current.len() == BATCH_VIEWS || held + n > MAX_BATCH_POINTS) {
+            out.push(std::mem::take(&mut current));
+            held = 0;
+        }
+        current.push(view);
+        held += n;
+    }
+    if !current.is_empty() {
+        out.push(current);
+    }
+    Ok(out)
 }
 
 /// The view's points drawn relative to its own origin (f32 stays exact near it), coloured by
