@@ -14,5 +14,6 @@ pub mod intersect;
 pub mod projection;
 pub mod qc;
 pub mod qc_observed;
+pub mod qc_residuals;
 pub mod sensors;
 pub mod visibility;

@@ -80,8 +80,8 @@ pub fn calibration_section(
         figures: Vec::new(),
         gallery: Vec::new(),
     };
-    let (pairs, names, key) = if let Some(file) = file.filter(|f| f.has_observations) {
-        let report = observed_qc(&file, catalog, &ObservedQcOptions::default())?;
+    let (pairs, names, key) = if let Some(file) = file.as_ref().filter(|f| f.has_observations) {
+        let report = observed_qc(file, catalog, &ObservedQcOptions::default())?;
         let names: Vec<String> =
             report.residuals.iter().filter(|r| r.pixel_projected.is_some()).map(|r| r.point.clone()).collect();
         let pairs = report.pixel_pairs();
@@ -90,7 +90,9 @@ pub fn calibration_section(
         section.check_points = Some(report);
         (pairs, names, MEASURED_KEY)
     } else if beside.join("ground_truth/calibration_true.json").is_file() {
-        let (delivered, truth, points) = sim_qc_inputs(project_path)?;
+        let (delivered, truth, lane_corners) = sim_qc_inputs(project_path)?;
+        // A given file of 3D points only replaces the lane corners.
+        let points = file.map_or(lane_corners, |f| f.check_points());
         let options = QcOptions::default();
         section.truth = Some(calibration_qc(&delivered, &truth, &points, &options)?);
         let mut pairs = Vec::new();
