@@ -10,6 +10,8 @@ mod cmd_intersect;
 mod cmd_plots;
 mod cmd_qc;
 mod cmd_register;
+mod cmd_render;
+mod cmd_report;
 mod cmd_sim;
 mod demo_steps;
 mod device;
@@ -48,6 +50,10 @@ enum Command {
     Plots(cmd_plots::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
+    /// Batch rendering of a job file's views (tiles, perspectives, fly-through, overlays), sharded.
+    Render(cmd_render::Args),
+    /// The QC report folder (index.html + PNGs + report.json) of one or more projects.
+    Report(cmd_report::Args),
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
     /// trajectories, KITTI calib, images, EXR, project TOML.
     Inspect(cmd_inspect::Args),
@@ -103,6 +109,8 @@ fn main() -> ExitCode {
         Command::Intersect(args) => cmd_intersect::run(args, &device),
         Command::Qc(args) => cmd_qc::run(args),
         Command::Plots(args) => cmd_plots::run(args, &device),
+        Command::Report(args) => cmd_report::run(args, &device),
+        Command::Render(args) => cmd_render::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
     };
     match result {
