@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use rayon::prelude::*;
 
 use crate::kernels::project_points::ProjectedPoint;
-use crate::kernels::splat_depth::{SplatParams, EMPTY_DEPTH_BITS};
+use crate::kernels::splat_depth::{grown_depth, SplatParams, EMPTY_DEPTH_BITS};
 
 /// Points per rayon task.
 const POINTS_PER_TASK: usize = 16 * 1024;
@@ -47,14 +47,21 @@ pub fn splat_footprint(p: &ProjectedPoint, radius_px: u32, width_px: u32, height
     ])
 }
 
+/// Twin of shared/splat_footprint.wgsl `splat_centre`: the pixel nearest `(u, v)`.
+pub fn splat_centre(p: &ProjectedPoint) -> (i32, i32) {
+    ((p.u_px + 0.5).floor() as i32, (p.v_px + 0.5).floor() as i32)
+}
+
 fn splat_one(params: &SplatParams, p: &ProjectedPoint, depth_bits: &[AtomicU32]) {
     let Some([x0, x1, y0, y1]) = splat_footprint(p, params.splat_radius_px, params.width_px, params.height_px) else {
         return;
     };
-    let bits = p.depth_m.to_bits();
+    let (cu, cv) = splat_centre(p);
     for y in y0..=y1 {
         let row = y as usize * params.width_px as usize;
+        let gy = params.growth_at(y.abs_diff(cv));
         for x in x0..=x1 {
+            let bits = grown_depth(p.depth_m, params.growth_at(x.abs_diff(cu)), gy).to_bits();
             if let Some(cell) = depth_bits.get(row + x as usize) {
                 cell.fetch_min(bits, Ordering::Relaxed);
             }

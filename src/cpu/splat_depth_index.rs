@@ -4,8 +4,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use super::splat_depth::splat_footprint;
+use super::splat_depth::{splat_centre, splat_footprint};
 use crate::kernels::project_points::ProjectedPoint;
+use crate::kernels::splat_depth::{grown_depth, growth_at};
 use crate::kernels::splat_depth_index::{depth_index_key, SplatIndexParams, EMPTY_DEPTH_INDEX};
 
 /// Points per rayon task.
@@ -33,10 +34,12 @@ fn splat_one(params: &SplatIndexParams, p: &ProjectedPoint, index: u32, keys: &[
     let Some([x0, x1, y0, y1]) = splat_footprint(p, params.splat_radius_px, params.width_px, params.height_px) else {
         return;
     };
-    let key = depth_index_key(p.depth_m, index);
+    let (cu, cv) = splat_centre(p);
     for y in y0..=y1 {
         let row = y as usize * params.width_px as usize;
+        let gy = growth_at(&params.growth, y.abs_diff(cv));
         for x in x0..=x1 {
+            let key = depth_index_key(grown_depth(p.depth_m, growth_at(&params.growth, x.abs_diff(cu)), gy), index);
             if let Some(cell) = keys.get(row + x as usize) {
                 cell.fetch_min(key, Ordering::Relaxed);
             }

@@ -15,12 +15,14 @@ use std::path::Path;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::Serialize;
 
-use super::colorize_blend::{ColorPolicy, Observation, PointColor};
+pub use super::colorize_summary::ColorizeSummary;
+
+use super::colorize_blend::{rgb_u16_of, ColorPolicy, NearestViews, Observation, PointColor, UNCOLORED_IMAGE_ID};
+use super::colorize_diagnosis::{diagnose, PointExtent, DIAGNOSE_BELOW_COLORED_FRACTION};
 use super::colorize_images::ImageCache;
 use super::colorize_occluders::{droppable, project_occluders, read_ahead_done, BufferedChunk, DepthCache};
-use super::depth_map::{BinnedPoints, DepthTolerance, ImageView};
+use super::depth_map::{depth_growth_per_px, BinnedPoints, DepthTolerance, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
 use crate::gpu::{GpuContext, ResolvedBackend};
@@ -51,12 +53,24 @@ pub struct ColorizeOptions {
     pub occluder_window_s: f64,
     /// Depth-map splat radius: each point covers (2r+1)^2 pixels so sparse scan lines close up.
     pub splat_radius_px: u32,
-    /// How far behind the depth map a point may be and still be seen.
+    /// Sloped splats: surfaces seen up to this angle from their normal (grazing road, facades
+    /// along the street) do not hide themselves; the depth a splat writes grows by
+    /// `tan(angle) / f_px` per pixel from its centre ([`super::depth_map::depth_growth_per_px`]).
+    /// 0 = flat splats. Default 88 deg (a road 1.6 m below the camera up to 46 m ahead).
+    pub max_incidence_deg: f64,
+    /// How far behind the depth map a point may be and still be seen. Default 0.20 m + 2 % of the
+    /// depth: with sloped splats the range part need not cover grazing surfaces (it was 5 % with
+    /// flat ones). On the 200 m corridor (benches/README.md) 88 deg + 2 % leave 2.7 % of the truly
+    /// visible points uncoloured (flat + 5 %: 6.3 %) and paint 0.57 % through (0.74 %); 87 deg + 5 %
+    /// 2.6 % / 0.61 % but 1.1 % through on the 60 m ray-cast test (tests/integration/colorize.rs).
     pub depth_tolerance: DepthTolerance,
     /// false = naive projection without occlusion test (for comparisons only: paints through).
     pub depth_test: bool,
     /// Scale each image to the same mean luminance before sampling.
     pub normalize_exposure: bool,
+    /// RGB (8-bit) of the points no image colours when the input has no RGB (input RGB is kept
+    /// where there is one); their image id is `u32::MAX` ("none") either way. Default black.
+    pub uncolored_rgb: [u8; 3],
 }
 
 impl Default for ColorizeOptions {
@@ -67,42 +81,13 @@ impl Default for ColorizeOptions {
             time_window_s: 4.0,
             occluder_window_s: 2.0,
             splat_radius_px: 3,
-            depth_tolerance: DepthTolerance::default(),
+            max_incidence_deg: 88.0,
+            depth_tolerance: DepthTolerance { absolute_m: 0.20, relative: 0.02 },
             depth_test: true,
             normalize_exposure: false,
+            uncolored_rgb: [0; 3],
         }
     }
-}
-
-/// What a colorize run did (`--json`).
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct ColorizeSummary {
-    pub points_in: u64,
-    /// Points given a colour (JSON key kept as users script against it).
-    #[serde(rename = "points_coloured")]
-    pub points_colored: u64,
-    /// Points no image saw: RGB 0, image_id u32::MAX, view_count 0.
-    #[serde(rename = "points_uncoloured")]
-    pub points_uncolored: u64,
-    pub images_in_project: u64,
-    /// Images that saw at least one point.
-    pub images_used: u64,
-    /// Images skipped because they could not be decoded or had the wrong size (warned).
-    pub images_undecodable: u64,
-    /// Images skipped because their time is outside the trajectory (warned).
-    pub images_outside_trajectory: u64,
-    /// Chunks with no candidate image in their time window.
-    pub chunks_without_images: u64,
-    pub chunks: u64,
-    /// Point-in-image visibility tests (in view of a candidate image).
-    pub visibility_tests: u64,
-    pub elapsed_s: f64,
-    pub points_per_s: f64,
-    pub visibility_tests_per_s: f64,
-    /// "gpu" or "cpu".
-    pub backend: String,
-    pub policy: ColorPolicy,
-    pub depth_test: bool,
 }
 
 /// Colorize `input` (LAS/LAZ or any point format georay reads) with `project`'s images into
@@ -119,10 +104,11 @@ pub fn colorize_file(
 ) -> Result<ColorizeSummary> {
     let started = Instant::now();
     let t = &options.depth_tolerance;
-    let windows = [options.time_window_s, options.occluder_window_s, t.absolute_m, t.relative];
+    let windows =
+        [options.time_window_s, options.occluder_window_s, t.absolute_m, t.relative, options.max_incidence_deg];
     if options.chunk_points == 0 || !windows.iter().all(|w| w.is_finite() && *w >= 0.0) {
         return Err(Error::InvalidInput(
-            "chunk_points must be > 0; time and occluder windows and depth tolerances finite and >= 0".into(),
+            "chunk_points must be > 0; time and occluder windows, depth tolerances and the incidence angle finite and >= 0".into(),
         ));
     }
     let trajectory = super::sensors::project_trajectory(project)?;
@@ -174,12 +160,14 @@ pub fn colorize_file(
     // Chunks read but not yet written, and every read chunk some later image may need as occluders.
     let (mut pending, mut context) = (VecDeque::<PointChunk>::new(), VecDeque::<BufferedChunk>::new());
     let ahead_s = options.time_window_s + options.occluder_window_s;
-    let mut eof = false;
+    let (mut eof, mut extent) = (false, PointExtent::new(&trajectory));
     loop {
         while !eof && (pending.is_empty() || !read_ahead_done(&context, context.len() - pending.len(), ahead_s)) {
             match reader.next_chunk(options.chunk_points)? {
                 Some(chunk) => {
-                    context.push_back(BufferedChunk::new(&chunk));
+                    let buffered = BufferedChunk::new(&chunk);
+                    extent.add(&chunk.positions_m, buffered.span_s);
+                    context.push_back(buffered);
                     pending.push_back(chunk);
                 }
                 None => eof = true,
@@ -205,6 +193,9 @@ pub fn colorize_file(
     s.backend = if gpu.is_some() { "gpu" } else { "cpu" }.into();
     s.policy = options.policy;
     s.depth_test = options.depth_test;
+    if s.colored_fraction() < DIAGNOSE_BELOW_COLORED_FRACTION {
+        s.diagnosis = Some(diagnose(&extent, &trajectory, &catalogue, options.time_window_s));
+    }
     Ok(s)
 }
 
@@ -221,23 +212,29 @@ struct Run<'a> {
     summary: ColorizeSummary,
 }
 
-/// Split `colors` (in `binned` order) into the kept bins' slices: (slice, first point, offset of
-/// its projections).
-fn bin_jobs<'c>(
-    colors: &'c mut [PointColor],
-    binned: &BinnedPoints,
-    kept: &[(usize, usize)],
-) -> Vec<(&'c mut [PointColor], usize, usize)> {
-    let mut jobs = Vec::with_capacity(kept.len());
-    let (mut rest, mut consumed) = (colors, 0);
-    for &(bin_index, offset) in kept {
+/// Split `items` (in `binned` order, or empty) into the kept bins' slices (empty ones for empty
+/// `items`), in `kept` order.
+fn bin_slices<'c, T>(items: &'c mut [T], binned: &BinnedPoints, kept: &[(usize, usize)]) -> Vec<&'c mut [T]> {
+    if items.is_empty() {
+        return kept.iter().filter(|&&(b, _)| b < binned.bins.len()).map(|_| &mut [][..]).collect();
+    }
+    let mut slices = Vec::with_capacity(kept.len());
+    let (mut rest, mut consumed) = (items, 0);
+    for &(bin_index, _) in kept {
         let Some(bin) = binned.bins.get(bin_index) else { continue };
         let (_, tail) = std::mem::take(&mut rest).split_at_mut(bin.start - consumed);
         let (mine, tail) = tail.split_at_mut(bin.end - bin.start);
-        jobs.push((mine, bin.start, offset));
+        slices.push(mine);
         (rest, consumed) = (tail, bin.end);
     }
-    jobs
+    slices
+}
+
+/// The kept bins as (first point, offset of its projections, point count).
+fn bin_ranges(binned: &BinnedPoints, kept: &[(usize, usize)]) -> Vec<(usize, usize, usize)> {
+    kept.iter()
+        .filter_map(|&(b, offset)| binned.bins.get(b).map(|bin| (bin.start, offset, bin.end - bin.start)))
+        .collect()
 }
 
 impl Run<'_> {
@@ -261,8 +258,10 @@ impl Run<'_> {
             self.depth_maps.clear();
         }
         // Colours in `binned` order; scattered back to the chunk's order at the end.
-        let mut sorted_colors = vec![PointColor::default(); cur.len()];
         let o = self.options;
+        let mut sorted_colors = vec![PointColor::default(); cur.len()];
+        let medoid = o.policy == ColorPolicy::Medoid;
+        let mut sorted_views = if medoid { vec![NearestViews::default(); cur.len()] } else { Vec::new() };
         let (mut scratch, mut projected) = (Vec::new(), Vec::new());
         let times = buffered.times_s.as_deref();
         for id in candidates {
@@ -295,18 +294,23 @@ impl Run<'_> {
                         }
                         None => project_occluders(&view, project_gpu, chunks, t, w, &mut scratch, &mut occluders)?,
                     }
-                    splat_view_depth(backend, camera, &occluders, o.splat_radius_px)
+                    let growth = depth_growth_per_px(camera, o.max_incidence_deg);
+                    splat_view_depth(backend, camera, &occluders, o.splat_radius_px, growth)
                 })?)
             } else {
                 None
             };
             let samples = sample_view(backend, camera, img, &projected, depth, &o.depth_tolerance)?;
-            let jobs = bin_jobs(&mut sorted_colors, binned, &kept);
+            let ranges = bin_ranges(binned, &kept);
+            let jobs = bin_slices(&mut sorted_colors, binned, &kept);
+            let view_jobs = bin_slices(&mut sorted_views, binned, &kept);
             let (tests, seen) = jobs
                 .into_par_iter()
-                .map(|(colors, start, offset)| {
-                    let proj = &projected[offset..offset + colors.len()];
-                    let samples = &samples[offset..offset + colors.len()];
+                .zip(view_jobs)
+                .zip(ranges)
+                .map(|((colors, views), (start, offset, len))| {
+                    let proj = &projected[offset..offset + len];
+                    let samples = &samples[offset..offset + len];
                     let mut counts = (0u64, 0u64);
                     for (k, ((pc, p), sample)) in colors.iter_mut().zip(proj).zip(samples).enumerate() {
                         let j = start + k;
@@ -324,7 +328,11 @@ impl Run<'_> {
                         let range_m = in_camera.length();
                         let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
                         let rgb = sample.rgb;
-                        pc.add(o.policy, &Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad });
+                        let seen = Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad };
+                        pc.add(o.policy, &seen);
+                        if let Some(v) = views.get_mut(k) {
+                            v.add(&seen);
+                        }
                     }
                     counts
                 })
@@ -334,17 +342,27 @@ impl Run<'_> {
                 self.used.insert(id);
             }
         }
-        let mut colors = vec![PointColor::default(); cur.len()];
-        for (&i, c) in binned.order.iter().zip(sorted_colors) {
-            colors[i] = c;
+        // Scatter back to the chunk's order; uncoloured points keep the input's RGB where it has one.
+        let n = cur.len();
+        let fallback = o.uncolored_rgb.map(|c| u16::from(c) * 257);
+        let mut rgb: Vec<[u16; 3]> = cur.rgb_u16.clone().unwrap_or_else(|| vec![fallback; n]);
+        let (mut image_id, mut view_count) = (vec![UNCOLORED_IMAGE_ID; n], vec![0u16; n]);
+        for (j, (&i, c)) in binned.order.iter().zip(&sorted_colors).enumerate() {
+            view_count[i] = c.view_count;
+            let chosen = match sorted_views.get(j).and_then(NearestViews::medoid) {
+                Some((id, medoid_rgb)) => Some((id, rgb_u16_of(medoid_rgb))),
+                None => c.is_colored().then(|| (c.image_id, c.rgb_u16())),
+            };
+            if let Some((id, color)) = chosen {
+                (image_id[i], rgb[i]) = (id, color);
+            }
         }
-        self.summary.points_colored += colors.iter().filter(|c| c.is_colored()).count() as u64;
+        self.summary.points_colored += image_id.iter().filter(|&&id| id != UNCOLORED_IMAGE_ID).count() as u64;
         let mut out = cur.clone();
-        out.rgb_u16 = Some(colors.iter().map(PointColor::rgb_u16).collect());
+        out.rgb_u16 = Some(rgb);
         out.extra.retain(|f| f.name != IMAGE_ID_FIELD && f.name != VIEW_COUNT_FIELD);
-        out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(colors.iter().map(|c| c.image_id).collect())));
-        out.extra
-            .push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(colors.iter().map(|c| c.view_count).collect())));
+        out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(image_id)));
+        out.extra.push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(view_count)));
         Ok(out)
     }
 }

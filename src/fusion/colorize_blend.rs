@@ -11,7 +11,6 @@ pub enum ColorPolicy {
     /// points without a time fall back to the nearest camera.
     NearestTime,
     /// The image whose camera is nearest the point (highest ground resolution).
-    #[default]
     NearestDistance,
     /// The image where the point is nearest the optical axis (smallest off-axis angle: least lens
     /// distortion and vignetting).
@@ -19,6 +18,70 @@ pub enum ColorPolicy {
     /// Every seeing image blended with weight `cos^2(off-axis angle) / max(range, 1 m)^2`; the
     /// recorded image id is the heaviest one.
     Weighted,
+    /// Robust colour from several views: of the [`MEDOID_VIEWS`] nearest images that see the point,
+    /// the observed colour with the smallest summed L1 distance to the others (the medoid; ties to
+    /// the nearer image), so one view that sees a different surface (a pole's edge, a mis-timed
+    /// car) or a glint cannot paint the point. The image id is the medoid's image. The default: on
+    /// the 200 m corridor it paints 0.61 % of the points through (nearest distance 0.89 %) and is
+    /// nearer a held-out view (p90 51.1 vs 54.4), for 0.3 more colour MAE (benches/README.md).
+    #[default]
+    Medoid,
+}
+
+/// Views the [`ColorPolicy::Medoid`] policy keeps per point (the nearest ones).
+pub const MEDOID_VIEWS: usize = 3;
+
+/// One kept view of a point: camera distance, image, colour.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct ViewSample {
+    range_m: f32,
+    image_id: u32,
+    rgb: [f32; 3],
+}
+
+/// The [`MEDOID_VIEWS`] nearest views of one point, nearest first (fed in ascending image id, a
+/// later view of equal range goes after the earlier: thread-independent).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NearestViews {
+    len: u8,
+    views: [ViewSample; MEDOID_VIEWS],
+}
+
+impl NearestViews {
+    /// Keep `o` if it is among the nearest views so far.
+    pub fn add(&mut self, o: &Observation) {
+        let v = ViewSample { range_m: o.range_m as f32, image_id: o.image_id, rgb: o.rgb };
+        let len = usize::from(self.len);
+        let at = self.views[..len].iter().position(|w| v.range_m < w.range_m).unwrap_or(len);
+        if at >= MEDOID_VIEWS {
+            return;
+        }
+        let last = len.min(MEDOID_VIEWS - 1);
+        self.views.copy_within(at..last, at + 1);
+        self.views[at] = v;
+        self.len = (len + 1).min(MEDOID_VIEWS) as u8;
+    }
+
+    /// The medoid view's (image id, colour); None when no view was kept.
+    pub fn medoid(&self) -> Option<(u32, [f32; 3])> {
+        let views = &self.views[..usize::from(self.len)];
+        let cost = |a: &ViewSample| -> f32 {
+            views.iter().map(|b| a.rgb.iter().zip(&b.rgb).map(|(x, y)| (x - y).abs()).sum::<f32>()).sum()
+        };
+        let mut best: Option<(f32, &ViewSample)> = None;
+        for v in views {
+            let c = cost(v);
+            if best.is_none_or(|(b, _)| c < b) {
+                best = Some((c, v));
+            }
+        }
+        best.map(|(_, v)| (v.image_id, v.rgb))
+    }
+}
+
+/// Final 16-bit LAS colour of an 8-bit-scale RGB: times 257 (255 -> 65535), rounded, clamped.
+pub fn rgb_u16_of(rgb: [f32; 3]) -> [u16; 3] {
+    rgb.map(|c| (f64::from(c).clamp(0.0, 255.0) * 257.0).round() as u16)
 }
 
 /// What one image contributes to one point.
@@ -70,7 +133,7 @@ impl PointColor {
         self.view_count = self.view_count.saturating_add(1);
         let score = match policy {
             ColorPolicy::NearestTime => o.time_gap_s.unwrap_or(o.range_m),
-            ColorPolicy::NearestDistance => o.range_m,
+            ColorPolicy::NearestDistance | ColorPolicy::Medoid => o.range_m,
             ColorPolicy::BestAngle => o.off_axis_rad,
             ColorPolicy::Weighted => {
                 let w = o.off_axis_rad.cos().powi(2) / o.range_m.max(1.0).powi(2);

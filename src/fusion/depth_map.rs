@@ -1,7 +1,5 @@
 //! Per-image depth maps (z-buffers) of a point cloud, for occlusion tests: GPU kernel or CPU twin.
 
-use std::sync::atomic::{AtomicU32, Ordering};
-
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -99,7 +97,7 @@ impl DepthMap {
 
 /// Splat parameters for `camera` (the point count is set per dispatch).
 pub fn splat_params(camera: &Camera, splat_radius_px: u32) -> SplatParams {
-    SplatParams { width_px: camera.width_px, height_px: camera.height_px, splat_radius_px, point_count: 0 }
+    SplatParams::new(camera.width_px, camera.height_px, splat_radius_px)
 }
 
 /// The splat's preconditions: a radius up to [`MAX_SPLAT_RADIUS_PX`] and a non-empty image.
@@ -123,8 +121,19 @@ pub fn splat_projected(
     projected: &[ProjectedPoint],
     splat_radius_px: u32,
 ) -> Result<DepthMap> {
+    splat_projected_sloped(gpu, camera, projected, splat_radius_px, 0.0)
+}
+
+/// [`splat_projected`] with the sloped splat of `depth_growth_per_px` ([`depth_growth_per_px`]).
+pub fn splat_projected_sloped(
+    gpu: Option<(&GpuContext, &SplatDepthPipeline)>,
+    camera: &Camera,
+    projected: &[ProjectedPoint],
+    splat_radius_px: u32,
+    depth_growth_per_px: f32,
+) -> Result<DepthMap> {
     check_splat_inputs(camera, splat_radius_px)?;
-    let params = splat_params(camera, splat_radius_px);
+    let params = sloped_splat_params(camera, splat_radius_px, depth_growth_per_px);
     let bits = match gpu {
         Some((ctx, pipeline)) => pipeline.dispatch(ctx, &params, projected)?,
         None => {
@@ -340,46 +349,56 @@ fn frustum_planes(camera: &Camera) -> Option<Vec<DVec3>> {
     planes.iter().all(|n| n.is_finite()).then(|| planes.iter().map(|n| n.normalize()).collect())
 }
 
-/// CPU depth map of `projected` with the same bits as the `splat_depth` twin, in
-/// O(points + pixels * r): nearest depth per centre pixel (padded by r so clipping matches), then a
-/// separable (2r+1) min filter. The minimum is order-independent: deterministic for any threads.
-pub fn splat_projected_cpu(camera: &Camera, projected: &[ProjectedPoint], splat_radius_px: u32) -> Result<DepthMap> {
-    let bits = splat_projected_cpu_bits(camera, projected, splat_radius_px)?;
-    Ok(DepthMap::from_depth_bits(camera.width_px, camera.height_px, &bits))
-}
-
-/// [`splat_projected_cpu`]'s map as the kernel's depth bits ([`EMPTY_DEPTH_BITS`] = no point).
-pub fn splat_projected_cpu_bits(
+/// CPU depth map of `projected` with the same bits as the `splat_depth` twin (flat or sloped by
+/// `depth_growth_per_px`), in O(points + pixels * r) ([`super::depth_map_separable`]).
+pub fn splat_projected_cpu(
     camera: &Camera,
     projected: &[ProjectedPoint],
     splat_radius_px: u32,
-) -> Result<Vec<u32>> {
+    depth_growth_per_px: f32,
+) -> Result<DepthMap> {
     check_splat_inputs(camera, splat_radius_px)?;
-    let (w, h, r) = (camera.width_px as usize, camera.height_px as usize, splat_radius_px as usize);
-    let (pw, ph) = (w + 2 * r, h + 2 * r);
-    let centres: Vec<AtomicU32> = (0..pw * ph).map(|_| AtomicU32::new(EMPTY_DEPTH_BITS)).collect();
-    projected.par_chunks(16 * 1024).for_each(|pts| {
-        for p in pts.iter().filter(|p| p.code == 0 && p.depth_m > 0.0 && p.depth_m <= f32::MAX) {
-            let cu = i64::from((p.u_px + 0.5).floor() as i32) + r as i64;
-            let cv = i64::from((p.v_px + 0.5).floor() as i32) + r as i64;
-            if (0..pw as i64).contains(&cu) && (0..ph as i64).contains(&cv) {
-                centres[cv as usize * pw + cu as usize].fetch_min(p.depth_m.to_bits(), Ordering::Relaxed);
-            }
+    let params = sloped_splat_params(camera, splat_radius_px, depth_growth_per_px);
+    let bits = super::depth_map_separable::splat_separable_bits(&params, projected);
+    Ok(DepthMap::from_depth_bits(camera.width_px, camera.height_px, &bits))
+}
+
+/// The depth growth per pixel that keeps a surface seen up to `max_incidence_deg` from its normal
+/// from hiding itself in a sloped splat: `tan(theta) / f_px` (a surface at incidence theta changes
+/// depth by about `depth * tan(theta) / f_px` per pixel), f_px the camera's smaller focal length
+/// (`width / 2 pi` for equirectangular). 0 for an angle <= 0 (flat splat); capped at 89.9 deg.
+pub fn depth_growth_per_px(camera: &Camera, max_incidence_deg: f64) -> f32 {
+    if max_incidence_deg.is_nan() || max_incidence_deg <= 0.0 {
+        return 0.0;
+    }
+    let f_px = match &camera.model {
+        CameraModel::Pinhole { intrinsics, .. } | CameraModel::Fisheye { intrinsics, .. } => {
+            intrinsics.fx.min(intrinsics.fy)
         }
-    });
-    let centres: Vec<u32> = centres.into_iter().map(AtomicU32::into_inner).collect();
-    // Horizontal pass: padded row cv, output column x covers padded columns x..=x+2r.
-    let mut rows = vec![EMPTY_DEPTH_BITS; ph * w];
-    rows.par_chunks_mut(w).zip(centres.par_chunks(pw)).for_each(|(out, row)| {
-        for (x, o) in out.iter_mut().enumerate() {
-            *o = row[x..=x + 2 * r].iter().copied().min().unwrap_or(EMPTY_DEPTH_BITS);
-        }
-    });
-    let mut bits = vec![EMPTY_DEPTH_BITS; w * h];
-    bits.par_chunks_mut(w).enumerate().for_each(|(y, out)| {
-        for (x, o) in out.iter_mut().enumerate() {
-            *o = (y..=y + 2 * r).map(|py| rows[py * w + x]).min().unwrap_or(EMPTY_DEPTH_BITS);
-        }
-    });
-    Ok(bits)
+        CameraModel::Equirectangular => f64::from(camera.width_px) / std::f64::consts::TAU,
+    };
+    let g = max_incidence_deg.min(89.9).to_radians().tan() / f_px.max(1e-9);
+    if g.is_finite() {
+        g.min(1.0) as f32
+    } else {
+        0.0
+    }
+}
+
+/// CPU depth map of `points_in_world` seen from `camera_from_world`, sloped by `depth_growth_per_px`
+/// (projection twin, then the separable splat).
+pub fn project_and_splat_cpu(
+    camera: &Camera,
+    camera_from_world: &Pose,
+    points_in_world: &[DVec3],
+    splat_radius_px: u32,
+    depth_growth_per_px: f32,
+) -> Result<DepthMap> {
+    let projected = project_world_points(None, camera, camera_from_world, points_in_world)?;
+    splat_projected_cpu(camera, &projected, splat_radius_px, depth_growth_per_px)
+}
+
+/// Splat parameters for `camera` with the sloped splat of `depth_growth_per_px`.
+pub fn sloped_splat_params(camera: &Camera, splat_radius_px: u32, depth_growth_per_px: f32) -> SplatParams {
+    splat_params(camera, splat_radius_px).with_depth_growth(depth_growth_per_px)
 }

@@ -90,11 +90,30 @@ impl ImageCatalog {
     /// [`Self::from_project`] plus each camera's mask; each image outside the trajectory is warned
     /// by name (it is a hole in the colours), and no usable image at all is an error.
     pub fn for_colorize(project: &Project, trajectory: &Trajectory) -> Result<Self> {
+        if project.cameras.is_empty() {
+            return Err(Error::InvalidInput("the project has no cameras: nothing to colour the points from".into()));
+        }
         let catalog = Self::build(project, trajectory, Purpose::Colorize)?;
+        if catalog.images.is_empty() && catalog.images_outside_trajectory == 0 {
+            let names: Vec<&str> = project.cameras.iter().map(|c| c.name.as_str()).collect();
+            return Err(Error::InvalidInput(format!("no camera lists an image ({})", names.join(", "))));
+        }
         if catalog.images.is_empty() {
+            // Every image outside the trajectory: say both time ranges (a wrong time base or offset).
+            let mut span: Option<(f64, f64)> = None;
+            for spec in &project.cameras {
+                for entry in spec.read_image_times()? {
+                    let t = entry.time_s + spec.clock_offset_s;
+                    span = Some(span.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
+                }
+            }
+            let range = |s: Option<(f64, f64)>| s.map_or("none".into(), |(a, b)| format!("{a:.3} .. {b:.3} s"));
             return Err(Error::InvalidInput(format!(
-                "no image has a timestamp inside the trajectory ({} outside)",
-                catalog.images_outside_trajectory
+                "no image has a timestamp inside the trajectory ({} outside): image times {} (with clock \
+                 offsets), trajectory {}; wrong time base or clock offset?",
+                catalog.images_outside_trajectory,
+                range(span),
+                range(trajectory.span_s())
             )));
         }
         Ok(catalog)

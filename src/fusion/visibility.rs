@@ -4,7 +4,8 @@
 use std::collections::BTreeMap;
 
 use super::colorize_images::LoadedImage;
-use super::depth_map::{check_splat_inputs, splat_params, splat_projected_cpu_bits, DepthTolerance};
+use super::depth_map::{check_splat_inputs, sloped_splat_params, DepthTolerance};
+use super::depth_map_separable::splat_separable_bits;
 use crate::camera::Camera;
 use crate::cpu;
 use crate::gpu::GpuContext;
@@ -88,20 +89,22 @@ pub enum ViewDepth {
     Cpu(Vec<u32>),
 }
 
-/// The depth map of `projected` (this camera's projections; any order: the splat is a minimum).
+/// The depth map of `projected` (this camera's projections; any order: the splat is a minimum),
+/// sloped by `depth_growth_per_px` ([`super::depth_map::depth_growth_per_px`]; 0 = flat).
 pub fn splat_view_depth(
     backend: SamplingBackend<'_>,
     camera: &Camera,
     projected: &[ProjectedPoint],
     splat_radius_px: u32,
+    depth_growth_per_px: f32,
 ) -> Result<ViewDepth> {
     check_splat_inputs(camera, splat_radius_px)?;
+    let splat = sloped_splat_params(camera, splat_radius_px, depth_growth_per_px);
     match backend {
         SamplingBackend::Gpu { ctx, pipelines, .. } => {
-            let splat = splat_params(camera, splat_radius_px);
             Ok(ViewDepth::Gpu(pipelines.splat.splat_to_buffer(ctx, &splat, projected)?))
         }
-        SamplingBackend::Cpu => Ok(ViewDepth::Cpu(splat_projected_cpu_bits(camera, projected, splat_radius_px)?)),
+        SamplingBackend::Cpu => Ok(ViewDepth::Cpu(splat_separable_bits(&splat, projected))),
     }
 }
 

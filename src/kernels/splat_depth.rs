@@ -13,9 +13,12 @@ use crate::Result;
 pub const WGSL: &str =
     concat!(include_str!("../../shaders/shared/splat_footprint.wgsl"), include_str!("../../shaders/splat_depth.wgsl"));
 
+/// Pixel offsets the growth table covers (0..=32, the largest splat radius), padded to vec4s.
+pub const GROWTH_SLOTS: usize = 36;
+
 /// Uniform parameters. Keep in sync with shaders/splat_depth.wgsl (SplatParams).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct SplatParams {
     /// Depth map width, pixels.
     pub width_px: u32,
@@ -25,8 +28,51 @@ pub struct SplatParams {
     pub splat_radius_px: u32,
     /// Points in this dispatch (set per chunk).
     pub point_count: u32,
+    /// Sloped splat: at offset (dx, dy) a point writes `(depth * growth[|dx|]) * growth[|dy|]`
+    /// ([`depth_growth_table`]; all 1 = flat splat), `growth[k / 4][k % 4]`.
+    pub growth: [[f32; 4]; GROWTH_SLOTS / 4],
 }
-const _: () = assert!(std::mem::size_of::<SplatParams>() == 16);
+const _: () = assert!(std::mem::size_of::<SplatParams>() == 160);
+
+impl SplatParams {
+    /// A flat splat (growth 1 at every offset) of radius `splat_radius_px` on a `width_px x height_px` map.
+    pub fn new(width_px: u32, height_px: u32, splat_radius_px: u32) -> Self {
+        Self { width_px, height_px, splat_radius_px, point_count: 0, growth: depth_growth_table(0.0) }
+    }
+
+    /// The same splat, sloped by `depth_growth_per_px` (see [`depth_growth_table`]).
+    pub fn with_depth_growth(self, depth_growth_per_px: f32) -> Self {
+        Self { growth: depth_growth_table(depth_growth_per_px), ..self }
+    }
+
+    /// The growth factor at pixel offset `k` (1 beyond the table).
+    pub fn growth_at(&self, k: u32) -> f32 {
+        growth_at(&self.growth, k)
+    }
+}
+
+/// The growth factors of a sloped splat: `growth[k] = f32(1 + g k)` for pixel offsets k (computed in
+/// f64, rounded once), `g = depth_growth_per_px` (0 = flat: every factor exactly 1). A surface seen
+/// at incidence angle theta from its normal changes depth by about `depth * tan(theta) / f_px` per
+/// pixel, so `g = tan(max incidence) / f_px` keeps such surfaces from hiding themselves.
+pub fn depth_growth_table(depth_growth_per_px: f32) -> [[f32; 4]; GROWTH_SLOTS / 4] {
+    let mut table = [[1.0f32; 4]; GROWTH_SLOTS / 4];
+    for (k, slot) in table.iter_mut().flatten().enumerate() {
+        *slot = (1.0 + f64::from(depth_growth_per_px) * k as f64) as f32;
+    }
+    table
+}
+
+/// `table[k / 4][k % 4]`, 1 beyond the table.
+pub fn growth_at(table: &[[f32; 4]; GROWTH_SLOTS / 4], k: u32) -> f32 {
+    table.get(k as usize / 4).map_or(1.0, |v| v[k as usize % 4])
+}
+
+/// The depth a point at `depth_m` writes at factors `growth_x`, `growth_y`: `(d * gx) * gy` in f32,
+/// the kernels' order (shared/splat_footprint.wgsl grown_depth).
+pub fn grown_depth(depth_m: f32, growth_x: f32, growth_y: f32) -> f32 {
+    (depth_m * growth_x) * growth_y
+}
 
 /// Depth bits of a pixel no point reached: the buffers' sentinel (a NaN pattern, above every
 /// positive float, so atomicMin replaces it with any real depth).

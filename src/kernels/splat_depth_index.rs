@@ -8,6 +8,7 @@ use crate::gpu::{
     ComputeKernel, GpuContext,
 };
 use crate::kernels::project_points::ProjectedPoint;
+use crate::kernels::splat_depth::{depth_growth_table, GROWTH_SLOTS};
 use crate::{Error, Result};
 
 /// The kernel's WGSL: the shared splat footprint, then `splat_depth_index.wgsl`.
@@ -18,7 +19,7 @@ pub const WGSL: &str = concat!(
 
 /// Uniform parameters. Keep in sync with shaders/splat_depth_index.wgsl (SplatIndexParams).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct SplatIndexParams {
     /// Map width, pixels.
     pub width_px: u32,
@@ -31,8 +32,30 @@ pub struct SplatIndexParams {
     /// Index of the dispatch's first point in the whole list (set per chunk).
     pub first_index: u32,
     pub _pad: [u32; 3],
+    /// As [`crate::kernels::splat_depth::SplatParams::growth`] (sloped splat).
+    pub growth: [[f32; 4]; GROWTH_SLOTS / 4],
 }
-const _: () = assert!(std::mem::size_of::<SplatIndexParams>() == 32);
+const _: () = assert!(std::mem::size_of::<SplatIndexParams>() == 176);
+
+impl SplatIndexParams {
+    /// A flat splat of radius `splat_radius_px`, first index 0.
+    pub fn new(width_px: u32, height_px: u32, splat_radius_px: u32) -> Self {
+        Self {
+            width_px,
+            height_px,
+            splat_radius_px,
+            point_count: 0,
+            first_index: 0,
+            _pad: [0; 3],
+            growth: depth_growth_table(0.0),
+        }
+    }
+
+    /// The same splat, sloped by `depth_growth_per_px` ([`depth_growth_table`]).
+    pub fn with_depth_growth(self, depth_growth_per_px: f32) -> Self {
+        Self { growth: depth_growth_table(depth_growth_per_px), ..self }
+    }
+}
 
 /// Key of a pixel no point reached: the buffer's sentinel (depth half = `EMPTY_DEPTH_BITS`).
 pub const EMPTY_DEPTH_INDEX: u64 = u64::MAX;

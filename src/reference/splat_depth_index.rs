@@ -20,10 +20,14 @@ pub fn splat_depth_index(params: &SplatIndexParams, projected: &[ProjectedPoint]
         let (cu, cv) = ((f64::from(p.u_px) + 0.5).floor() as i64, (f64::from(p.v_px) + 0.5).floor() as i64);
         for y in (cv - r).max(0)..=(cv + r).min(h - 1) {
             for x in (cu - r).max(0)..=(cu + r).min(w - 1) {
+                // The sloped depth is f32 by definition (the key holds f32 bits), as the kernel writes it.
+                let g = |k: i64| params.growth.as_flattened().get(k.unsigned_abs() as usize).copied().unwrap_or(1.0);
+                let written = (p.depth_m * g(x - cu)) * g(y - cv);
+                let depth = f64::from(written);
                 let cell = &mut best[(y * w + x) as usize];
                 let nearer = cell.is_none_or(|(d, k, _)| depth < d || (depth == d && index < k));
                 if nearer {
-                    *cell = Some((depth, index, p.depth_m));
+                    *cell = Some((depth, index, written));
                 }
             }
         }

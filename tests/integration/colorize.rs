@@ -180,3 +180,47 @@ fn colorize_uncolored_points_keep_the_documented_state() {
         }
     }
 }
+
+#[test]
+fn colorize_medoid_keeps_the_three_nearest_views_and_outvotes_an_odd_one() {
+    use georay::fusion::colorize_blend::{NearestViews, Observation};
+    let obs = |image_id: u32, range_m: f64, rgb: [f32; 3]| Observation {
+        image_id,
+        rgb,
+        time_gap_s: None,
+        range_m,
+        off_axis_rad: 0.0,
+    };
+    let mut v = NearestViews::default();
+    assert_eq!(v.medoid(), None, "no view, no colour");
+    // The nearest view sees a pole's edge (odd colour); two others agree; a fourth is too far. The
+    // medoid is the agreeing view nearer the odd one: summed L1 332 vs 337 (and 655 for the odd one).
+    v.add(&obs(0, 9.0, [100.0, 100.0, 100.0]));
+    v.add(&obs(1, 30.0, [0.0, 0.0, 0.0]));
+    v.add(&obs(2, 5.0, [250.0, 10.0, 10.0]));
+    v.add(&obs(3, 11.0, [104.0, 98.0, 101.0]));
+    assert_eq!(v.medoid(), Some((3, [104.0, 98.0, 101.0])), "the far view is dropped, the odd one outvoted");
+    // Two views: the nearer wins the tie.
+    let mut two = NearestViews::default();
+    two.add(&obs(7, 20.0, [1.0, 2.0, 3.0]));
+    two.add(&obs(8, 10.0, [9.0, 9.0, 9.0]));
+    assert_eq!(two.medoid(), Some((8, [9.0, 9.0, 9.0])));
+}
+
+#[test]
+fn colorize_medoid_policy_paints_through_no_more_than_nearest_distance() {
+    let fx = corridor();
+    let base = ColorizeOptions { chunk_points: 200_000, ..ColorizeOptions::default() };
+    assert_eq!(base.policy, ColorPolicy::Medoid, "medoid is the default");
+    let (_, medoid) = run(&fx, &base, "medoid.laz");
+    let nearest = ColorizeOptions { policy: ColorPolicy::NearestDistance, ..base.clone() };
+    let (_, near) = run(&fx, &nearest, "nearest.laz");
+    let (m, n) = (score(&fx, &medoid, base.time_window_s), score(&fx, &near, base.time_window_s));
+    eprintln!(
+        "painted through: medoid {:.5}, nearest distance {:.5}",
+        m.painted_through_rate(),
+        n.painted_through_rate()
+    );
+    assert_eq!(m.colored, n.colored, "the policy changes colours, not which points are coloured");
+    assert!(m.painted_through_rate() <= n.painted_through_rate(), "medoid paints through more than one view");
+}

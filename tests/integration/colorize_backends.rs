@@ -4,7 +4,7 @@
 
 use crate::common::Rng;
 use georay::camera::{BrownConrady, Camera, Intrinsics};
-use georay::fusion::depth_map::{splat_projected, splat_projected_cpu, BinnedPoints, ImageView};
+use georay::fusion::depth_map::{splat_projected_cpu, splat_projected_sloped, BinnedPoints, ImageView};
 use georay::fusion::projection::project_world_points;
 use georay::geometry::Pose;
 use glam::{DQuat, DVec3};
@@ -69,10 +69,10 @@ fn colorize_separable_splat_matches_splat_depth_twin_bits() {
     let (cam, pose) = (camera(), camera_from_world());
     for n in [1, 777, 300_000] {
         let projected = project_world_points(None, &cam, &pose, &cloud(n)).unwrap();
-        for r in [0, 1, 3] {
-            let twin = splat_projected(None, &cam, &projected, r).unwrap();
-            let fast = splat_projected_cpu(&cam, &projected, r).unwrap();
-            assert_eq!(twin, fast, "n = {n}, r = {r}");
+        for (r, g) in [(0, 0.0), (1, 0.0), (3, 0.0), (3, 0.048), (4, 0.3)] {
+            let twin = splat_projected_sloped(None, &cam, &projected, r, g).unwrap();
+            let fast = splat_projected_cpu(&cam, &projected, r, g).unwrap();
+            assert!(twin == fast, "n = {n}, r = {r}, growth {g}: separable splat differs from the twin");
         }
     }
 }

@@ -136,7 +136,7 @@ pub(crate) struct Colored {
     pub(crate) view_count: Vec<u16>,
 }
 
-fn read_colored(path: &Path) -> Colored {
+pub(crate) fn read_colored(path: &Path) -> Colored {
     let chunk = read_point_cloud(path).unwrap();
     let rgb = chunk.rgb_u16.clone().expect("output has RGB");
     let image_id = match &chunk.extra_field(IMAGE_ID_FIELD).expect("image_id field").values {
@@ -233,7 +233,7 @@ fn colorize_cli_every_policy_gives_valid_output_with_the_same_visibility() {
     let project = dir.path().join("project.toml");
     let input = read_point_cloud(&dir.path().join("lidar/vlp16.laz")).unwrap();
     let mut reference: Option<Vec<u16>> = None;
-    for policy in ["nearest-time", "nearest-distance", "best-angle", "weighted"] {
+    for policy in ["nearest-time", "nearest-distance", "best-angle", "weighted", "medoid"] {
         let out = dir.path().join(format!("{policy}.laz"));
         let (summary, c) = colorize(&project, &out, &["--policy", policy]);
         check_output(&summary, &c, &input, SIM_IMAGES);

@@ -3,7 +3,9 @@
 
 use crate::common::Rng;
 use georay::camera::{BrownConrady, Camera, Intrinsics};
-use georay::fusion::depth_map::{build_depth_map, splat_projected, DepthMap, DepthTolerance};
+use georay::fusion::depth_map::{
+    build_depth_map, depth_growth_per_px, project_and_splat_cpu, splat_projected_sloped, DepthMap, DepthTolerance,
+};
 use georay::geometry::Pose;
 use georay::gpu::GpuContext;
 use georay::kernels::project_points::ProjectedPoint;
@@ -70,17 +72,21 @@ fn bits(map: &DepthMap) -> Vec<u32> {
 }
 
 fn splat_bit_exact_all_backends(n: usize, radius_px: u32) {
+    splat_bit_exact_all_backends_sloped(n, radius_px, 0.0);
+}
+
+fn splat_bit_exact_all_backends_sloped(n: usize, radius_px: u32, growth: f32) {
     let (ctx, pipeline) = gpu();
     let cam = camera();
     let projected = synthetic_projected(n, cam.width_px, cam.height_px, n as u64 + 7);
-    let params = georay::fusion::depth_map::splat_params(&cam, radius_px);
+    let params = georay::fusion::depth_map::sloped_splat_params(&cam, radius_px, growth);
     let oracle = DepthMap::from_depth_bits(
         cam.width_px,
         cam.height_px,
         &reference::splat_depth::splat_projected(&params, &projected),
     );
-    let on_gpu = splat_projected(Some((&ctx, &pipeline)), &cam, &projected, radius_px).unwrap();
-    let on_cpu = splat_projected(None, &cam, &projected, radius_px).unwrap();
+    let on_gpu = splat_projected_sloped(Some((&ctx, &pipeline)), &cam, &projected, radius_px, growth).unwrap();
+    let on_cpu = splat_projected_sloped(None, &cam, &projected, radius_px, growth).unwrap();
     assert!(bits(&on_cpu) == bits(&oracle), "CPU twin differs from the serial reference (n = {n})");
     assert!(bits(&on_gpu) == bits(&oracle), "GPU kernel differs from the serial reference (n = {n})");
     if n > 0 {
@@ -97,6 +103,13 @@ fn splat_single_point_bit_exact_vs_reference() {
 fn splat_non_multiple_of_workgroup_bit_exact_vs_reference() {
     splat_bit_exact_all_backends(1000, 1);
     splat_bit_exact_all_backends(77_777, 0);
+}
+
+#[test]
+fn sloped_splat_bit_exact_vs_reference() {
+    splat_bit_exact_all_backends_sloped(1, 3, 0.05);
+    splat_bit_exact_all_backends_sloped(20_001, 3, 0.048);
+    splat_bit_exact_all_backends_sloped(5_000, 6, 0.4);
 }
 
 #[test]
@@ -178,4 +191,50 @@ fn splat_radius_too_large_is_an_error() {
     let cam = camera();
     let err = build_depth_map(None, &cam, &Pose::IDENTITY, &[DVec3::new(0.0, 0.0, 5.0)], 1000).unwrap_err();
     assert!(err.to_string().contains("splat radius"), "{err}");
+}
+
+/// A road 1.6 m below the camera from 5 to 30 m ahead (camera coordinates: y down, z forward; seen
+/// at up to atan(30 / 1.6) = 86.9 deg from its normal): beyond ~23 m the flat 3 px splat of its
+/// nearer neighbours hides it.
+fn grazing_road(n: usize, seed: u64) -> Vec<DVec3> {
+    let world_from_camera = camera_from_world().inverse();
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|_| world_from_camera.transform_point(DVec3::new(rng.range(-6.0, 6.0), 1.6, rng.range(5.0, 30.0))))
+        .collect()
+}
+
+/// Share of `points` (the map's own points) the map hides.
+fn self_hidden_share(map: &DepthMap, cam: &Camera, points: &[DVec3]) -> f64 {
+    let tol = DepthTolerance::default();
+    let pose = camera_from_world();
+    let (mut inside, mut hidden) = (0usize, 0usize);
+    for p in points {
+        let Ok(ip) = cam.project(pose.transform_point(*p)) else { continue };
+        inside += 1;
+        hidden += usize::from(!map.is_visible(ip.pixel.x, ip.pixel.y, ip.depth_m, &tol));
+    }
+    hidden as f64 / inside.max(1) as f64
+}
+
+#[test]
+fn sloped_splat_keeps_a_grazing_road_visible_and_the_pole_hiding_the_wall() {
+    let (cam, pose) = (camera(), camera_from_world());
+    let growth = depth_growth_per_px(&cam, 87.0);
+    assert!((f64::from(growth) - 87f64.to_radians().tan() / 700.0).abs() < 1e-9, "growth {growth}");
+    let road = grazing_road(200_000, 4);
+    let flat = project_and_splat_cpu(&cam, &pose, &road, 3, 0.0).unwrap();
+    let sloped = project_and_splat_cpu(&cam, &pose, &road, 3, growth).unwrap();
+    let (flat_hidden, sloped_hidden) = (self_hidden_share(&flat, &cam, &road), self_hidden_share(&sloped, &cam, &road));
+    assert!(flat_hidden > 0.1, "the flat splat should hide the far road (hid {flat_hidden})");
+    assert!(sloped_hidden < 0.01, "sloped splat hid {sloped_hidden} of the road (flat {flat_hidden})");
+    // The sloped f64 reference of the whole chain agrees with the CPU map.
+    let oracle = reference::splat_depth::sloped_depth_map_f64(&cam, &pose, &road, 3, f64::from(growth));
+    let cpu_ref = disagreement(&as_f64(&sloped), &oracle);
+    assert!(cpu_ref <= PIXEL_DISAGREEMENT_MAX_FRACTION, "sloped CPU vs f64 disagree on {cpu_ref} of pixels");
+    // A pole 12 m in front of the wall still hides it.
+    let map = project_and_splat_cpu(&cam, &pose, &wall_and_pole(300_000, 9), 3, growth).unwrap();
+    let tol = DepthTolerance::default();
+    let behind = cam.project(DVec3::new(0.0, 1.0, 20.0)).unwrap().pixel;
+    assert!(!map.is_visible(behind.x, behind.y, 20.0, &tol), "the sloped splat lets the pole paint through");
 }

@@ -11,6 +11,7 @@ mod colorize;
 mod colorize_backends;
 mod colorize_chunking;
 mod colorize_cli;
+mod colorize_diagnostics;
 mod colorize_exposure;
 mod colorize_gpu_vs_cpu;
 mod colorize_kitti;

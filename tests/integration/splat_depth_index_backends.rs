@@ -1,5 +1,6 @@
 //! splat_depth_index (u64 depth|index atomicMin): WGSL kernel = CPU twin = serial reference bit for
-//! bit, its depth half = the u32 splat_depth map, ties to the lowest index, across dispatch chunks.
+//! bit, its depth half = the u32 splat_depth map, ties to the lowest index, across dispatch chunks,
+//! flat and sloped splats.
 
 use crate::common::Rng;
 use georay::cpu;
@@ -15,14 +16,7 @@ const W: u32 = 211;
 const H: u32 = 97;
 
 fn params(radius_px: u32) -> SplatIndexParams {
-    SplatIndexParams {
-        width_px: W,
-        height_px: H,
-        splat_radius_px: radius_px,
-        point_count: 0,
-        first_index: 0,
-        _pad: [0; 3],
-    }
+    SplatIndexParams::new(W, H, radius_px)
 }
 
 /// Random points, a third of them copies of an earlier point (same pixel, same depth bits: a tie),
@@ -74,12 +68,16 @@ fn gpu() -> Option<(GpuContext, SplatDepthIndexPipeline)> {
 }
 
 fn bit_exact_all_backends(n: usize, radius_px: u32, points_per_dispatch: Option<usize>) {
-    let p = params(radius_px);
+    bit_exact_all_backends_sloped(n, radius_px, 0.0, points_per_dispatch);
+}
+
+fn bit_exact_all_backends_sloped(n: usize, radius_px: u32, growth: f32, points_per_dispatch: Option<usize>) {
+    let p = params(radius_px).with_depth_growth(growth);
     let projected = points(n, n as u64 * 3 + u64::from(radius_px));
     let oracle = reference::splat_depth_index::splat_depth_index(&p, &projected);
     let on_cpu = twin(&p, &projected);
     assert!(on_cpu == oracle, "CPU twin differs from the serial reference (n = {n}, r = {radius_px})");
-    let u32_params = SplatParams { width_px: W, height_px: H, splat_radius_px: radius_px, point_count: 0 };
+    let u32_params = SplatParams::new(W, H, radius_px).with_depth_growth(growth);
     let cells = cpu::splat_depth::empty_depth_bits(&u32_params);
     cpu::splat_depth::splat_depth(&u32_params, &projected, &cells);
     let u32_map: Vec<u32> = cells.into_iter().map(|c| c.into_inner()).collect();
@@ -115,6 +113,13 @@ fn splat_depth_index_non_multiple_of_workgroup_bit_exact_vs_reference() {
 fn splat_depth_index_across_dispatch_chunks_bit_exact_vs_reference() {
     // Chunks of 4999 points: the index must continue across dispatches (first_index).
     bit_exact_all_backends(30_001, 2, Some(4999));
+}
+
+#[test]
+fn splat_depth_index_sloped_bit_exact_vs_reference() {
+    // g = tan(87 deg) / 397 px, the corridor cameras' default, and a steep 0.3 per pixel.
+    bit_exact_all_backends_sloped(20_000, 3, 0.048, None);
+    bit_exact_all_backends_sloped(5_003, 5, 0.3, Some(1999));
 }
 
 #[test]

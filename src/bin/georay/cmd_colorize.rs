@@ -3,7 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use georay::fusion::colorize::{colorize_file, ColorizeOptions};
+use georay::fusion::colorize::{colorize_file, ColorizeOptions, ColorizeSummary};
+
+use crate::exit_code::{self, Exit};
 use georay::fusion::colorize_blend::ColorPolicy;
 use georay::project::Project;
 use georay::Backend;
@@ -20,7 +22,7 @@ pub struct Args {
     #[arg(long)]
     input: Option<PathBuf>,
     /// Which image gives a point its colour.
-    #[arg(long, value_enum, default_value = "nearest-distance")]
+    #[arg(long, value_enum, default_value = "medoid")]
     policy: ColorPolicy,
     /// Kernel backend for projection, depth splatting and visibility sampling.
     #[arg(long, value_enum, default_value = "auto")]
@@ -37,11 +39,15 @@ pub struct Args {
     /// Depth-map splat radius in pixels (closes gaps between sparse scan lines).
     #[arg(long, default_value_t = 3)]
     splat_radius_px: u32,
+    /// Sloped splats: surfaces seen up to this angle from their normal (grazing road) do not hide
+    /// themselves (the splat's depth grows by tan(angle) / focal length per pixel); 0 = flat.
+    #[arg(long, default_value_t = ColorizeOptions::default().max_incidence_deg)]
+    max_incidence_deg: f64,
     /// Depth-test tolerance, range-independent part, metres.
-    #[arg(long, default_value_t = georay::fusion::depth_map::DepthTolerance::default().absolute_m)]
+    #[arg(long, default_value_t = ColorizeOptions::default().depth_tolerance.absolute_m)]
     depth_tolerance_m: f64,
     /// Depth-test tolerance, fraction of the point's depth added.
-    #[arg(long, default_value_t = georay::fusion::depth_map::DepthTolerance::default().relative)]
+    #[arg(long, default_value_t = ColorizeOptions::default().depth_tolerance.relative)]
     depth_tolerance_relative: f64,
     /// Disable the occlusion test (naive projection; paints occluders through; for comparison).
     #[arg(long)]
@@ -49,6 +55,14 @@ pub struct Args {
     /// Normalise each image to the same mean luminance before sampling.
     #[arg(long)]
     normalize_exposure: bool,
+    /// RGB (8-bit "R,G,B") of the points no image colours when the input has no RGB; where it has
+    /// one, it is kept. Their image_id is 4294967295 (none) either way.
+    #[arg(long, default_value = "0,0,0", value_parser = parse_rgb8)]
+    uncolored_rgb: [u8; 3],
+    /// Exit 4 (nothing usable) when fewer than this fraction of the points are coloured (the
+    /// output is still written, for inspection); a run that colours no point at all exits 4 anyway.
+    #[arg(long, default_value_t = 0.0)]
+    min_colored_fraction: f64,
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
@@ -66,18 +80,27 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             .with_context(|| format!("{}: no LiDAR file in the project; pass --input", args.project.display()))?,
     };
     georay::io::check_output(&args.out, &[&args.project, &input])?;
+    if !(0.0..=1.0).contains(&args.min_colored_fraction) {
+        return Err(georay::Error::InvalidInput(format!(
+            "--min-colored-fraction must be within 0..=1, got {}",
+            args.min_colored_fraction
+        ))
+        .into());
+    }
     let options = ColorizeOptions {
         policy: args.policy,
         chunk_points: args.chunk_points,
         time_window_s: args.time_window_s,
         occluder_window_s: args.occluder_window_s,
         splat_radius_px: args.splat_radius_px,
+        max_incidence_deg: args.max_incidence_deg,
         depth_tolerance: georay::fusion::depth_map::DepthTolerance {
             absolute_m: args.depth_tolerance_m,
             relative: args.depth_tolerance_relative,
         },
         depth_test: !args.no_depth_test,
         normalize_exposure: args.normalize_exposure,
+        uncolored_rgb: args.uncolored_rgb,
     };
     let backend = device.resolve(args.backend)?;
     let bar = crate::progress::bar(!args.json);
@@ -100,5 +123,47 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             args.out.display()
         ))?;
     }
+    check_colored(&summary, args.min_colored_fraction)
+}
+
+/// Warn with the diagnosis when few points were coloured; exit 4 when none were, or fewer than
+/// `min_fraction`.
+fn check_colored(summary: &ColorizeSummary, min_fraction: f64) -> anyhow::Result<()> {
+    let fraction = summary.colored_fraction();
+    let causes = summary.diagnosis.as_ref().map(|d| d.causes.join("; ")).unwrap_or_default();
+    let why = if causes.is_empty() {
+        "no cause found in the frames or times: check the calibration, masks and depth tolerance".to_string()
+    } else {
+        causes
+    };
+    // With no point coloured the error below carries the diagnosis.
+    if summary.diagnosis.is_some() && summary.points_colored > 0 {
+        tracing::warn!(
+            colored = summary.points_colored,
+            points = summary.points_in,
+            "only {:.1} % of the points were coloured: {why}",
+            100.0 * fraction
+        );
+    }
+    let nothing_usable = |message: String| Exit { code: exit_code::NOTHING_PRODUCED, message };
+    if summary.points_colored == 0 {
+        return Err(nothing_usable(format!("no point of {} was coloured: {why}", summary.points_in)).into());
+    }
+    if fraction < min_fraction {
+        return Err(nothing_usable(format!(
+            "{:.1} % of the points coloured, below --min-colored-fraction {min_fraction}: {why}",
+            100.0 * fraction
+        ))
+        .into());
+    }
     Ok(())
+}
+
+/// "R,G,B" with each 0..=255.
+fn parse_rgb8(s: &str) -> Result<[u8; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("expected R,G,B with each 0..=255, got {s:?}");
+    let [r, g, b] = parts.as_slice() else { return Err(bad()) };
+    let c = |v: &str| v.parse::<u8>().map_err(|_| bad());
+    Ok([c(r)?, c(g)?, c(b)?])
 }
