@@ -43,7 +43,9 @@ pub const VIEW_COUNT_FIELD: &str = "view_count";
 pub struct ColorizeOptions {
     /// Image choice / blend policy.
     pub policy: ColorPolicy,
-    /// Points per streamed chunk (peak memory is about three chunks plus the window's images).
+    /// Points per streamed chunk (peak memory is about three chunks plus the window's images and
+    /// depth maps; the answer does not depend on it). Default 2^18: 364 MiB peak on the 200 m
+    /// corridor (2^20: 702 MiB), same output bytes.
     pub chunk_points: usize,
     /// Images within this many seconds of a point's time may colour it (per point, so chunking does
     /// not change it). Default 4 s: on the 200 m corridor 2 s per point left 13 % of the visible
@@ -77,7 +79,7 @@ impl Default for ColorizeOptions {
     fn default() -> Self {
         Self {
             policy: ColorPolicy::default(),
-            chunk_points: 1 << 20,
+            chunk_points: 1 << 18,
             time_window_s: 4.0,
             occluder_window_s: 2.0,
             splat_radius_px: 3,

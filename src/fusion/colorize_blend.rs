@@ -18,12 +18,10 @@ pub enum ColorPolicy {
     /// Every seeing image blended with weight `cos^2(off-axis angle) / max(range, 1 m)^2`; the
     /// recorded image id is the heaviest one.
     Weighted,
-    /// Robust colour from several views: of the [`MEDOID_VIEWS`] nearest images that see the point,
-    /// the observed colour with the smallest summed L1 distance to the others (the medoid; ties to
-    /// the nearer image), so one view that sees a different surface (a pole's edge, a mis-timed
-    /// car) or a glint cannot paint the point. The image id is the medoid's image. The default: on
-    /// the 200 m corridor it paints 0.61 % of the points through (nearest distance 0.89 %) and is
-    /// nearer a held-out view (p90 51.1 vs 54.4), for 0.3 more colour MAE (benches/README.md).
+    /// Robust colour from several views (the default): of the 3 nearest images that see the point,
+    /// the observed colour with the smallest summed L1 distance to the others (the medoid, ties to
+    /// the nearer image; its image is the image id), so one view that sees another surface cannot
+    /// paint the point. 200 m corridor: painted-through 0.57 % (nearest distance 0.85 %).
     #[default]
     Medoid,
 }

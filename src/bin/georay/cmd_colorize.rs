@@ -27,8 +27,9 @@ pub struct Args {
     /// Kernel backend for projection, depth splatting and visibility sampling.
     #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
-    /// Points per streamed chunk (memory is bounded by about three chunks plus the images in use).
-    #[arg(long, default_value_t = 1 << 20)]
+    /// Points per streamed chunk (memory is bounded by about three chunks plus the images in use; the
+    /// output does not depend on it).
+    #[arg(long, default_value_t = ColorizeOptions::default().chunk_points)]
     chunk_points: usize,
     /// Images within this many seconds of a point may colour it.
     #[arg(long, default_value_t = 4.0)]
