@@ -59,7 +59,7 @@ fn gpu_without_int64_atomics_refuses_the_u64_kernel_clearly_and_the_portable_spl
     // The portable u32 splat (what colorize uses) gives the same depth map on both devices and
     // equals the CPU twin bit for bit.
     let pts = points(20_000);
-    let params = SplatParams { width_px: 640, height_px: 480, splat_radius_px: 1, point_count: 0 };
+    let params = SplatParams::new(640, 480, 1);
     let projected = project_world_points(None, &camera(), &Pose::IDENTITY, &pts).unwrap();
     let on_full = SplatDepthPipeline::new(&full).unwrap().dispatch(&full, &params, &projected).unwrap();
     let on_reduced = SplatDepthPipeline::new(&reduced).unwrap().dispatch(&reduced, &params, &projected).unwrap();
@@ -88,7 +88,7 @@ fn gpu_with_a_small_storage_binding_chunks_to_the_same_answer_and_refuses_oversi
     // the small device, 6000 x 6000 x 4 B = 144 MB over lavapipe's own 128 MiB.
     let projected = &a[..1000];
     for (ctx, w, h) in [(&small, 1024, 512), (&full, 6000, 6000)] {
-        let params = SplatParams { width_px: w, height_px: h, splat_radius_px: 0, point_count: 0 };
+        let params = SplatParams::new(w, h, 0);
         match SplatDepthPipeline::new(ctx).unwrap().dispatch(ctx, &params, projected) {
             Err(Error::InvalidInput(m)) => {
                 assert!(m.contains(&ctx.max_binding_bytes().to_string()), "names the limit: {m}")
