@@ -26,6 +26,7 @@
 //! certified correspondence cache); `cpu::icp_reduce` and `cpu::nn_voxel_hash` are the f32 twins of
 //! the GPU kernels and serve as their test oracles, not as a production path.
 
+pub mod apps;
 pub mod backend;
 pub mod camera;
 pub mod cpu;

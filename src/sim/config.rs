@@ -11,6 +11,9 @@ pub enum SceneKind {
     Corridor,
     /// Agricultural plots flown by a UAV.
     Plots,
+    /// A curved road with a work zone, worn paint, cones and parked cars, for lane QC (its LiDAR
+    /// intensity falls off with range and incidence and is noisy).
+    Lanes,
 }
 
 /// Which platform surveys the plots.
@@ -109,6 +112,11 @@ impl SimConfig {
     /// The corridor layout this configuration builds.
     pub fn corridor_config(&self) -> super::corridor::CorridorConfig {
         super::corridor::CorridorConfig { length_m: self.length_m, seed: self.seed, ..Default::default() }
+    }
+
+    /// The lanes layout this configuration builds.
+    pub fn lanes_config(&self) -> super::lanes_layout::LanesConfig {
+        super::lanes_layout::LanesConfig::with_length(self.length_m)
     }
 
     /// The plot layout this configuration builds.

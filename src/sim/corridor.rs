@@ -112,6 +112,7 @@ pub fn build_corridor(cfg: &CorridorConfig) -> Scene {
         base: mat::GRASS,
         patches: vec![GroundPatch { min_xy: [-50.0, -half], max_xy: [l + 50.0, half], material: mat::ASPHALT }],
         strips: markings(cfg),
+        road: None,
     };
     let mut objects = Vec::new();
     let mut add = |kind, shape, material| {

@@ -195,7 +195,7 @@ fn write_lidars(
     progress: &mut dyn FnMut(&str),
 ) -> Result<(u64, Vec<PathBuf>, u64)> {
     let (mut points, mut lidar_files, mut kitti_scans) = (0u64, Vec::new(), 0u64);
-    let noise = LidarNoise { range_sigma_m: cfg.lidar_range_sigma_m, seed: cfg.seed };
+    let noise = LidarNoise { range_sigma_m: cfg.lidar_range_sigma_m, seed: cfg.seed, intensity: world.intensity };
     for (li, lidar) in world.lidars.iter().enumerate() {
         let path = out_dir.join("lidar").join(format!("{}.laz", lidar.name));
         let truth_path = out_dir.join("ground_truth").join(format!("{}_truth.laz", lidar.name));

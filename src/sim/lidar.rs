@@ -5,6 +5,7 @@ use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::lanes_intensity::RangeFalloff;
 use super::noise::gaussian;
 use super::platform::Motion;
 use super::primitives::Ray;
@@ -81,6 +82,18 @@ pub struct LidarNoise {
     /// 1-sigma range noise, metres (0 = off).
     pub range_sigma_m: f64,
     pub seed: u64,
+    /// How intensity is made.
+    pub intensity: IntensityModel,
+}
+
+/// How a return's intensity is made.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub enum IntensityModel {
+    /// `65535 * reflectivity * (0.3 + 0.7 cos(incidence))`, no range falloff, no noise.
+    #[default]
+    Lambertian,
+    /// Range and incidence falloff with noise (lanes scenario).
+    RangeFalloff(RangeFalloff),
 }
 
 /// Simulate revolution `revolution` (0-based from `start_time_s`). Firings are cast in parallel;
@@ -122,7 +135,18 @@ pub fn simulate_revolution(
                 };
                 let range_m = hit.t_m + noise_m;
                 let cos_incidence = (-ray.direction.dot(hit.normal)).clamp(0.0, 1.0);
-                let intensity = (65535.0 * f64::from(hit.material.reflectivity) * (0.3 + 0.7 * cos_incidence)).round();
+                let reflectivity = f64::from(hit.material.reflectivity);
+                let intensity = match noise.intensity {
+                    IntensityModel::Lambertian => (65535.0 * reflectivity * (0.3 + 0.7 * cos_incidence)).round(),
+                    IntensityModel::RangeFalloff(model) => f64::from(model.intensity(
+                        reflectivity,
+                        cos_incidence,
+                        range_m,
+                        noise.seed,
+                        firing,
+                        beam as u64,
+                    )),
+                };
                 out.push(LidarReturn {
                     time_s,
                     point_in_lidar_m: dir_lidar * range_m,

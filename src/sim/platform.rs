@@ -3,6 +3,7 @@
 use glam::{DQuat, DVec3};
 use serde::Serialize;
 
+use super::lanes_road::RoadAlignment;
 use crate::geometry::{enu_from_ned, quat_from_roll_pitch_heading_rad, Pose};
 
 /// Analytic motion along +x (ENU world: x east along the corridor, z up) with a lateral weave,
@@ -23,6 +24,10 @@ pub struct Motion {
     pub weave_period_s: f64,
     /// Roll and pitch oscillation amplitude, radians.
     pub attitude_amplitude_rad: f64,
+    /// A curved road to follow: the straight-line motion's (x, y) are read as the road's (station,
+    /// offset) and bent along it (lanes scenario; None = straight along x).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub road: Option<RoadAlignment>,
 }
 
 impl Motion {
@@ -36,6 +41,7 @@ impl Motion {
             weave_amplitude_m: 0.4,
             weave_period_s: 12.0,
             attitude_amplitude_rad: 0.6f64.to_radians(),
+            road: None,
         }
     }
 
@@ -49,6 +55,7 @@ impl Motion {
             weave_amplitude_m: 0.5,
             weave_period_s: 20.0,
             attitude_amplitude_rad: 1.5f64.to_radians(),
+            road: None,
         }
     }
 
@@ -62,17 +69,21 @@ impl Motion {
             weave_amplitude_m: 0.05,
             weave_period_s: 30.0,
             attitude_amplitude_rad: 1.0f64.to_radians(),
+            road: None,
         }
     }
 
     /// Position at `time_s`, ENU metres (closed form, so derivatives are exact).
     pub fn position_m(&self, time_s: f64) -> DVec3 {
         let t = time_s - self.start_time_s;
-        let w_speed = 2.0 * std::f64::consts::PI / (self.weave_period_s * 1.7);
         let w_weave = 2.0 * std::f64::consts::PI / self.weave_period_s;
-        let x = self.speed_mps * t + self.speed_variation_mps / w_speed * (1.0 - (w_speed * t).cos());
+        let x = self.position_along_m(t);
         let y = self.weave_amplitude_m * (w_weave * t).sin();
-        self.start_m + DVec3::new(x, y, 0.0)
+        let straight = self.start_m + DVec3::new(x, y, 0.0);
+        match &self.road {
+            Some(road) => road.world_from_road(straight.x, straight.y) + DVec3::new(0.0, 0.0, straight.z),
+            None => straight,
+        }
     }
 
     /// Velocity at `time_s`, m/s.
@@ -80,11 +91,25 @@ impl Motion {
         let t = time_s - self.start_time_s;
         let w_speed = 2.0 * std::f64::consts::PI / (self.weave_period_s * 1.7);
         let w_weave = 2.0 * std::f64::consts::PI / self.weave_period_s;
-        DVec3::new(
+        let straight = DVec3::new(
             self.speed_mps + self.speed_variation_mps * (w_speed * t).sin(),
             self.weave_amplitude_m * w_weave * (w_weave * t).cos(),
             0.0,
-        )
+        );
+        let Some(road) = &self.road else { return straight };
+        // d/dt of c(s) + d n(s) with dc/ds = T, dn/ds = -k T: (1 - k d) s' T + d' n.
+        let s_m = self.start_m.x + self.position_along_m(t);
+        let d_m = self.start_m.y + self.weave_amplitude_m * (w_weave * t).sin();
+        let (_, heading, curvature) = road.at(s_m);
+        let tangent = DVec3::new(heading.cos(), heading.sin(), 0.0);
+        let normal = DVec3::new(-heading.sin(), heading.cos(), 0.0);
+        (1.0 - curvature * d_m) * straight.x * tangent + straight.y * normal
+    }
+
+    /// Distance driven along x (or the road) `t` seconds after the start, metres.
+    fn position_along_m(&self, t: f64) -> f64 {
+        let w_speed = 2.0 * std::f64::consts::PI / (self.weave_period_s * 1.7);
+        self.speed_mps * t + self.speed_variation_mps / w_speed * (1.0 - (w_speed * t).cos())
     }
 
     /// Applanix roll, pitch, heading (radians) at `time_s`: heading follows the velocity.
@@ -129,5 +154,11 @@ mod tests {
         let (t, h) = (4.2, 1e-5);
         let numeric = (m.position_m(t + h) - m.position_m(t - h)) / (2.0 * h);
         assert!((numeric - m.velocity_mps(t)).length() < 1e-6);
+        let curve = super::super::lanes_road::Curve { s_start_m: 10.0, s_end_m: 80.0, curvature_per_m: 0.01 };
+        let on_road = Motion { road: Some(RoadAlignment::new(&[curve])), ..m };
+        for t in [0.5, 4.2, 7.0] {
+            let numeric = (on_road.position_m(t + h) - on_road.position_m(t - h)) / (2.0 * h);
+            assert!((numeric - on_road.velocity_mps(t)).length() < 1e-6, "{t}");
+        }
     }
 }

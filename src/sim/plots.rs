@@ -73,6 +73,7 @@ pub fn build_plots(cfg: &PlotsConfig) -> Scene {
             .map(|p| GroundPatch { min_xy: p.min_xy_m, max_xy: p.max_xy_m, material: mat::SOIL })
             .collect(),
         strips: Vec::new(),
+        road: None,
     };
     let height_m = (0.025 * cfg.days_after_planting).clamp(0.02, 1.2);
     let width_m = (0.3 * height_m / 1.2).max(0.05);

@@ -3,6 +3,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
+use super::lanes_road::RoadPaint;
 use super::materials::{Material, SKY_RGB};
 use super::primitives::{Ray, Shape};
 
@@ -19,6 +20,10 @@ pub enum ObjectKind {
     Hydrant,
     Plant,
     Vehicle,
+    /// A traffic cone (lanes scenario).
+    Cone,
+    /// A traffic barrel (lanes scenario).
+    Barrel,
 }
 
 /// One object of the scene.
@@ -64,17 +69,25 @@ pub struct GroundPatch {
     pub material: Material,
 }
 
-/// The ground plane z = 0: default material, patches (later ones win), then painted strips on top.
+/// The ground plane z = 0: default material, patches (later ones win), then painted strips on top,
+/// and above all the curved road when there is one.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Ground {
     pub base: Material,
     pub patches: Vec<GroundPatch>,
     pub strips: Vec<GroundStrip>,
+    /// A curved road laid in its own station/offset frame, consulted before the strips (lanes
+    /// scenario; None elsewhere).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub road: Option<RoadPaint>,
 }
 
 impl Ground {
     /// Material of the ground at (x, y).
     pub fn material_at(&self, x: f64, y: f64) -> Material {
+        if let Some(m) = self.road.as_ref().and_then(|r| r.material_at(x, y)) {
+            return m;
+        }
         if let Some(s) = self.strips.iter().rev().find(|s| s.contains(x, y)) {
             return s.material;
         }

@@ -37,6 +37,10 @@ pub fn write_ground_truth(world: &World, cfg: &SimConfig, out_dir: &Path, files:
             let ccfg = cfg.corridor_config();
             put("lanes.json", &(ccfg, &world.scene.ground.strips))?;
         }
+        SceneKind::Lanes => {
+            let lanes = super::lanes_truth::lanes_truth(&cfg.lanes_config());
+            put("lanes_truth.json", &lanes)?;
+        }
         SceneKind::Plots => {
             let pcfg = cfg.plots_config();
             put("plots.json", &plot_boundaries(&pcfg))?;
@@ -83,6 +87,7 @@ pub fn write_project(world: &World, cfg: &SimConfig, out_dir: &Path, lidar_files
     let (name, platform) = match cfg.scene {
         SceneKind::Corridor => ("sim_corridor", "mms_car"),
         SceneKind::Plots => ("sim_plots", cfg.plots_platform.name()),
+        SceneKind::Lanes => ("sim_lanes", "mms_car"),
     };
     let project = Project {
         datasets: vec![Dataset { name: name.into(), platform: platform.into(), date: "2026-06-01".into() }],

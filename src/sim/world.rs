@@ -3,6 +3,8 @@
 
 use super::config::{PlotsPlatform, SceneKind, SimConfig};
 use super::corridor::build_corridor;
+use super::lanes_layout::{build_lanes_scene, DRIVE_OFFSET_M};
+use super::lidar::IntensityModel;
 use super::platform::Motion;
 use super::plots::build_plots;
 use super::rig::{mms_rig, nadir_rig, SimCamera, SimLidar};
@@ -17,6 +19,8 @@ pub struct World {
     pub lidars: Vec<SimLidar>,
     pub start_s: f64,
     pub end_s: f64,
+    /// How the LiDARs make intensity.
+    pub intensity: IntensityModel,
 }
 
 /// Build the scene, motion and rig for `cfg` (no files written).
@@ -30,6 +34,14 @@ pub fn build_world(cfg: &SimConfig) -> World {
             let duration_s = ((cfg.length_m - 15.0) / motion.speed_mps).max(1.0);
             (build_corridor(&ccfg), motion, mms_rig(w, h, cfg.two_lidars), duration_s)
         }
+        SceneKind::Lanes => {
+            let lcfg = cfg.lanes_config();
+            let mut motion = Motion::mms_car(cfg.start_time_s, DRIVE_OFFSET_M);
+            motion.start_m.x = 5.0;
+            motion.road = Some(lcfg.alignment());
+            let duration_s = ((cfg.length_m - 15.0) / motion.speed_mps).max(1.0);
+            (build_lanes_scene(&lcfg), motion, mms_rig(w, h, cfg.two_lidars), duration_s)
+        }
         SceneKind::Plots => {
             let pcfg = cfg.plots_config();
             let y_mid = 0.5 * (f64::from(pcfg.ranges) * (pcfg.plot_size_m[1] + pcfg.alley_m) - pcfg.alley_m);
@@ -42,7 +54,11 @@ pub fn build_world(cfg: &SimConfig) -> World {
             (build_plots(&pcfg), motion, nadir_rig(w, h), duration_s)
         }
     };
-    World { scene, motion, cameras, lidars, start_s: cfg.start_time_s, end_s: cfg.start_time_s + duration_s }
+    let intensity = match cfg.scene {
+        SceneKind::Lanes => IntensityModel::RangeFalloff(Default::default()),
+        SceneKind::Corridor | SceneKind::Plots => IntensityModel::Lambertian,
+    };
+    World { scene, motion, cameras, lidars, start_s: cfg.start_time_s, end_s: cfg.start_time_s + duration_s, intensity }
 }
 
 /// The delivered calibration of camera `index`: the true mounting plus the configured boresight error

@@ -24,7 +24,7 @@ fn sim_surface_ids_tell_visible_from_hidden_points() {
     let cfg = SimConfig { length_m: 60.0, image_size_px: [320, 200], ..SimConfig::default() };
     let world = build_world(&cfg);
     let lidar = &world.lidars[0];
-    let noise = LidarNoise { range_sigma_m: 0.0, seed: 1 };
+    let noise = LidarNoise { range_sigma_m: 0.0, seed: 1, intensity: Default::default() };
     let returns: Vec<_> = (0..10)
         .flat_map(|rev| {
             simulate_revolution(&world.scene, &world.motion, &lidar.mounting, &lidar.model, world.start_s, rev, &noise)

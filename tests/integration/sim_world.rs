@@ -34,7 +34,7 @@ const RAY_ROUND_TRIP_RAD: f64 = 1e-6;
 const MIN_COLOR_AGREEMENT: f64 = 0.99;
 
 fn no_noise() -> LidarNoise {
-    LidarNoise { range_sigma_m: 0.0, seed: 1 }
+    LidarNoise { range_sigma_m: 0.0, seed: 1, intensity: Default::default() }
 }
 
 fn revolution(world: &World, lidar: usize, rev: u64) -> Vec<LidarReturn> {

@@ -7,7 +7,7 @@ use georay::sim::{generate, PlotsPlatform, SceneKind, SimConfig};
 /// Arguments of `georay sim`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// World to build.
+    /// World to build (lanes: curved road with a work zone for `georay lanes`).
     #[arg(long, value_enum, default_value = "corridor")]
     scene: SceneKind,
     /// Platform over the plots (the corridor is driven by the MMS car).

@@ -7,6 +7,8 @@ mod cmd_eval;
 mod cmd_gpu_info;
 mod cmd_inspect;
 mod cmd_intersect;
+mod cmd_lanes;
+mod cmd_lanes_show;
 mod cmd_qc;
 mod cmd_register;
 mod cmd_sim;
@@ -42,6 +44,8 @@ enum Command {
     Backproject(cmd_backproject::Args),
     /// Least-squares intersection of pixel measurements in two or more images.
     Intersect(cmd_intersect::Args),
+    /// Lane-width QC: markings from LiDAR intensity, widths, ROIs, ROI snapshots.
+    Lanes(cmd_lanes::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
@@ -98,6 +102,7 @@ fn main() -> ExitCode {
         Command::Backproject(args) => cmd_backproject::run(args),
         Command::Intersect(args) => cmd_intersect::run(args, &device),
         Command::Qc(args) => cmd_qc::run(args),
+        Command::Lanes(args) => cmd_lanes::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
     };
     match result {

@@ -1,0 +1,3 @@
+//! Applications over fusion: lane-width QC for road corridors.
+
+pub mod lanes;
