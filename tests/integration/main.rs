@@ -32,6 +32,8 @@ mod io_las;
 mod io_outputs;
 mod io_valid_files;
 mod kitti_projection;
+mod lanes_extract;
+mod lanes_show;
 mod project_files;
 mod project_image_times;
 mod project_points_backends;

@@ -5,10 +5,8 @@ use glam::{DVec2, DVec3};
 use serde::Serialize;
 
 use super::rois::Roi;
-use crate::camera::Camera;
 use crate::fusion::depth_map::{build_depth_map, DepthTolerance};
 use crate::fusion::image_catalog::ImageCatalog;
-use crate::geometry::Pose;
 use crate::Result;
 
 /// How images are searched for an ROI.
@@ -39,12 +37,9 @@ pub struct RoiView {
     /// ROI points (pairs, left then right) visible, and in all.
     pub visible_points: usize,
     pub total_points: usize,
-}
-
-/// The pixel of a mapping-frame point in an image through the full camera model, or None
-/// (behind the camera, outside the image or the model's domain).
-pub fn pixel_of(camera: &Camera, camera_from_world: &Pose, p: DVec3) -> Option<DVec2> {
-    camera.project(camera_from_world.transform_point(p)).ok().map(|ip| ip.pixel)
+    /// Per ROI point (pairs, left then right): its pixel when it projects and is not hidden.
+    #[serde(skip)]
+    pub pixels: Vec<Option<DVec2>>,
 }
 
 /// Images of `catalog` that see at least one point of `roi`, by camera then time. `occluders` are
@@ -83,12 +78,18 @@ pub fn images_seeing(
         let reach = options.max_range_m + 10.0;
         let near: Vec<DVec3> =
             occluders.iter().copied().filter(|o| o.distance_squared(centre) <= reach * reach).collect();
-        let visible = if near.is_empty() {
-            seen.len()
+        let map = if near.is_empty() {
+            None
         } else {
-            let map = build_depth_map(None, &cam.camera, &image.camera_from_world, &near, options.splat_radius_px)?;
-            seen.iter().filter(|(_, px, depth)| map.is_visible(px.x, px.y, *depth, &options.depth_tolerance)).count()
+            Some(build_depth_map(None, &cam.camera, &image.camera_from_world, &near, options.splat_radius_px)?)
         };
+        let mut pixels = vec![None; points.len()];
+        for (k, px, depth) in &seen {
+            if map.as_ref().is_none_or(|m| m.is_visible(px.x, px.y, *depth, &options.depth_tolerance)) {
+                pixels[*k] = Some(*px);
+            }
+        }
+        let visible = pixels.iter().filter(|p| p.is_some()).count();
         if visible == 0 {
             continue;
         }
@@ -101,6 +102,7 @@ pub fn images_seeing(
             distance_m,
             visible_points: visible,
             total_points: points.len(),
+            pixels,
         });
     }
     views.sort_by(|a, b| {
