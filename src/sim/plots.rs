@@ -122,6 +122,7 @@ pub fn build_plots_sampled(cfg: &PlotsConfig, removed_plot_ids: &[u32]) -> Scene
             .map(|p| GroundPatch { min_xy: p.min_xy_m, max_xy: p.max_xy_m, material: mat::SOIL })
             .collect(),
         strips: Vec::new(),
+        road: None,
     };
     let objects = plant_rows(cfg, removed_plot_ids)
         .iter()

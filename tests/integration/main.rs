@@ -37,6 +37,8 @@ mod io_las;
 mod io_outputs;
 mod io_valid_files;
 mod kitti_projection;
+mod lanes_extract;
+mod lanes_show;
 mod plots_cli;
 mod plots_fixture;
 mod plots_layout;

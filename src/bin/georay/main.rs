@@ -7,6 +7,8 @@ mod cmd_eval;
 mod cmd_gpu_info;
 mod cmd_inspect;
 mod cmd_intersect;
+mod cmd_lanes;
+mod cmd_lanes_show;
 mod cmd_plots;
 mod cmd_qc;
 mod cmd_register;
@@ -48,6 +50,8 @@ enum Command {
     /// Plot trials: statistics of every plot per dataset (stats.csv/json), the selected plot in
     /// every date's and platform's images, in 3D and in a growth grid.
     Plots(cmd_plots::Args),
+    /// Lane-width QC: markings from LiDAR intensity, widths, ROIs, ROI snapshots.
+    Lanes(cmd_lanes::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
     /// Batch rendering of a job file's views (tiles, perspectives, fly-through, overlays), sharded.
@@ -111,6 +115,7 @@ fn main() -> ExitCode {
         Command::Plots(args) => cmd_plots::run(args, &device),
         Command::Report(args) => cmd_report::run(args, &device),
         Command::Render(args) => cmd_render::run(args, &device),
+        Command::Lanes(args) => cmd_lanes::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
     };
     match result {
