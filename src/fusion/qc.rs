@@ -304,7 +304,8 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
 }
 
 /// The delivered and true catalogues of a simulated dataset and its lane-dash corners, from
-/// `ground_truth/` beside the project (true calibration, true trajectory, lanes).
+/// `ground_truth/` beside the project (true calibration, true trajectory, lanes; no corners when
+/// the scene has no lanes.json).
 pub fn sim_qc_inputs(project_path: &Path) -> Result<(ImageCatalog, ImageCatalog, Vec<CheckPoint>)> {
     let project = Project::load(project_path)?;
     let dir = project_path.parent().unwrap_or_else(|| Path::new(".")).join("ground_truth");
@@ -314,12 +315,22 @@ pub fn sim_qc_inputs(project_path: &Path) -> Result<(ImageCatalog, ImageCatalog,
     let true_project = with_camera_mountings(&project, &read_true_calibration(&dir.join("calibration_true.json"))?)?;
     let delivered = ImageCatalog::from_project(&project, &delivered_trajectory)?;
     let truth = ImageCatalog::from_project(&true_project, &true_trajectory)?;
-    Ok((delivered, truth, lane_dash_corners(&dir.join("lanes.json"))?))
+    // Only the corridor scene paints lane dashes (lanes.json); other scenes have no such points.
+    let lanes = dir.join("lanes.json");
+    let corners = if lanes.is_file() { lane_dash_corners(&lanes)? } else { Vec::new() };
+    Ok((delivered, truth, corners))
 }
 
 /// QC of a simulated dataset: the delivered project against `ground_truth/` beside it (true
 /// calibration, true trajectory), on the lane-dash corners.
 pub fn sim_calibration_qc(project_path: &Path, options: &QcOptions) -> Result<QcReport> {
     let (delivered, truth, check_points) = sim_qc_inputs(project_path)?;
+    if check_points.is_empty() {
+        return Err(Error::InvalidInput(format!(
+            "{}: the simulated dataset has no lane-dash check points (only the corridor scene paints them): give a \
+             check-point file (--check-points)",
+            project_path.display()
+        )));
+    }
     calibration_qc(&delivered, &truth, &check_points, options)
 }

@@ -1,6 +1,7 @@
 //! `georay report`: one self-contained folder (index.html, figures/*.png, report.json) over one or
 //! more projects: dataset summary and maps, trajectory quality, calibration QC with a gallery, and
-//! the outputs of long jobs given as files (colorized cloud, trajectory evaluation).
+//! the outputs of long jobs given as files (colorized cloud, trajectory evaluation, lane ROIs, a plot
+//! layout).
 
 use std::path::{Path, PathBuf};
 
@@ -10,9 +11,12 @@ use super::draw::font;
 use super::html_sections::report_html;
 use super::report_dataset::{dataset_summary, trajectory_quality, DatasetSummary, TrajectoryQuality};
 use super::report_figure::Figure;
+use super::report_lanes::{lanes_section, LanesSection};
 use super::report_maps::{write_maps, MapNumbers};
 use super::report_outputs::{colorization_coverage, evaluation_section, ColorizationCoverage, EvaluationSection};
+use super::report_plots::{plots_section, PlotsSection};
 use super::report_qc::{calibration_section, CalibrationSection};
+use crate::apps::plots::layout::LayoutCrs;
 use crate::fusion::image_catalog::ImageCatalog;
 use crate::fusion::sensors::project_trajectory;
 use crate::gpu::GpuContext;
@@ -30,6 +34,12 @@ pub struct ReportInputs {
     pub colorized: Option<PathBuf>,
     /// A `georay eval --json` output.
     pub eval_json: Option<PathBuf>,
+    /// Lane ROIs (`georay lanes extract`'s rois.json or a hand-edited file) over the first project.
+    pub rois: Option<PathBuf>,
+    /// A plot layout (GeoJSON or corners CSV): the projects are the trial's datasets.
+    pub layout: Option<PathBuf>,
+    /// The layout's CRS (GeoJSON: WGS84 unless told).
+    pub layout_crs: Option<LayoutCrs>,
 }
 
 /// Report settings.
@@ -65,6 +75,8 @@ pub struct Report {
     pub projects: Vec<ProjectSection>,
     pub colorization: Option<ColorizationCoverage>,
     pub evaluation: Option<EvaluationSection>,
+    pub lanes: Option<LanesSection>,
+    pub plots: Option<PlotsSection>,
 }
 
 impl Report {
@@ -113,7 +125,7 @@ pub fn write_report(
         Err(why) => (None, Some(format!("top view and colorized picture left out: no wgpu device ({why})"))),
     };
     let mut projects = Vec::new();
-    let mut first_catalog = None;
+    let mut first = None;
     for (k, path) in inputs.projects.iter().enumerate() {
         let stem = stem_of(path, k);
         progress(&format!("{}: reading the project", path.display()));
@@ -136,18 +148,50 @@ pub fn write_report(
             trajectory_figures,
             calibration,
         });
-        first_catalog.get_or_insert(catalog);
+        if first.is_none() {
+            first = Some((project, trajectory, catalog));
+        }
     }
     let colorization = match &inputs.colorized {
         Some(p) => {
             progress("colorization coverage");
-            Some(colorization_coverage(ctx, p, first_catalog.as_ref(), out)?)
+            Some(colorization_coverage(ctx, p, first.as_ref().map(|f| &f.2), out)?)
         }
         None => None,
     };
     let evaluation = inputs.eval_json.as_deref().map(evaluation_section).transpose()?;
-    let report =
-        Report { georay_version: env!("CARGO_PKG_VERSION").into(), device_note, projects, colorization, evaluation };
+    let lanes = match (&inputs.rois, &first) {
+        (Some(rois), Some((project, trajectory, catalog))) => {
+            progress("lane ROIs");
+            Some(lanes_section(ctx, project, trajectory, catalog, rois, out)?)
+        }
+        _ => None,
+    };
+    let plots = match &inputs.layout {
+        Some(layout) => {
+            let crs = match inputs.layout_crs {
+                Some(crs) => crs,
+                None if layout.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) => {
+                    return Err(Error::InvalidInput(format!(
+                        "{}: a corners CSV says nothing of its CRS: give its EPSG code (--layout-epsg)",
+                        layout.display()
+                    )))
+                }
+                None => LayoutCrs::Wgs84,
+            };
+            Some(plots_section(ctx, &inputs.projects, layout, crs, out, progress)?)
+        }
+        None => None,
+    };
+    let report = Report {
+        georay_version: env!("CARGO_PKG_VERSION").into(),
+        device_note,
+        projects,
+        colorization,
+        evaluation,
+        lanes,
+        plots,
+    };
     let value = serde_json::to_value(&report).map_err(|e| Error::InvalidInput(format!("report.json: {e}")))?;
     let json_text =
         serde_json::to_string_pretty(&value).map_err(|e| Error::InvalidInput(format!("report.json: {e}")))?;

@@ -1,5 +1,5 @@
 //! The sections of the report page (dataset, trajectory, calibration QC, gallery, colorization,
-//! evaluation), each written from report.json's value through [`Page`].
+//! evaluation, lane ROIs, plots), each written from report.json's value through [`Page`].
 
 use serde_json::Value;
 
@@ -202,7 +202,78 @@ fn outputs_sections(p: &mut Page) {
             p.push(&t);
         }
     }
-    p.push("<h2>Not in this report yet</h2><p class=\"note\">Lane ROIs (--rois), plot layouts (--layout) and odometry runs (--odometry) are not accepted yet: their commands are still being built.</p>");
+    lanes_section(p);
+    plots_section(p);
+    p.push("<h2>Not in this report yet</h2><p class=\"note\">Odometry runs (--odometry) are not accepted yet: the command is still being built.</p>");
+}
+
+fn lanes_section(p: &mut Page) {
+    let l = "/lanes";
+    if !p.exists(l) {
+        return;
+    }
+    p.push("<h2>Lane ROIs</h2>");
+    p.kv_table(&[
+        ("file", format!("{l}/file"), None),
+        ("ROIs", format!("{l}/rois"), Some(0)),
+        ("narrow-lane ROIs", format!("{l}/narrow_lane_rois"), Some(0)),
+        ("narrow-lane length, m", format!("{l}/narrow_lane_length_m"), Some(1)),
+        ("ambiguous-marking ROIs", format!("{l}/ambiguous_marking_rois"), Some(0)),
+        ("ambiguous-marking length, m", format!("{l}/ambiguous_marking_length_m"), Some(1)),
+        ("narrowest width, m", format!("{l}/min_width_m"), Some(3)),
+        ("ROIs seen by no image", format!("{l}/rois_seen_by_no_image"), Some(0)),
+    ]);
+    if p.exists(&format!("{l}/note")) {
+        p.push(&format!("<p class=\"note\">{}</p>", p.text(&format!("{l}/note"))));
+    }
+    let columns = [
+        ("ROI", "id", Some(0)),
+        ("kind", "kind", None),
+        ("lane", "lane", Some(0)),
+        ("station start, m", "station_start_m", Some(1)),
+        ("station end, m", "station_end_m", Some(1)),
+        ("length, m", "length_m", Some(1)),
+        ("narrowest, m", "min_width_m", Some(3)),
+        ("mean width, m", "mean_width_m", Some(3)),
+        ("images", "images", Some(0)),
+    ];
+    p.list_table(&format!("{l}/list"), &columns, 100);
+    p.figures(&format!("{l}/figures"));
+}
+
+fn plots_section(p: &mut Page) {
+    let s = "/plots";
+    if !p.exists(s) {
+        return;
+    }
+    p.push("<h2>Plots</h2>");
+    p.kv_table(&[
+        ("layout", format!("{s}/layout"), None),
+        ("plots", format!("{s}/plots"), Some(0)),
+        ("plot drawn across dates", format!("{s}/plot_drawn"), None),
+    ]);
+    let totals = [
+        ("dataset", "dataset", None),
+        ("date", "date", None),
+        ("platform", "platform", None),
+        ("points in plots", "points_in_plots", Some(0)),
+        ("plots with points", "plots_with_points", Some(0)),
+        ("mean height p95, m", "mean_height_p95_m", Some(3)),
+        ("mean canopy cover", "mean_canopy_cover", Some(3)),
+    ];
+    p.list_table(&format!("{s}/datasets"), &totals, 50);
+    p.figures(&format!("{s}/figures"));
+    let rows = [
+        ("plot", "plot_id", None),
+        ("date", "date", None),
+        ("platform", "platform", None),
+        ("points", "points", Some(0)),
+        ("height p50, m", "height_p50_m", Some(3)),
+        ("height p95, m", "height_p95_m", Some(3)),
+        ("canopy cover", "canopy_cover", Some(3)),
+    ];
+    p.push("<h3>Plot statistics</h3>");
+    p.list_table(&format!("{s}/rows"), &rows, super::report_plots::ROWS_LISTED);
 }
 
 /// JSON pointers of every number under `value` (objects only, in key order).

@@ -18,4 +18,11 @@ impl Figure {
     pub fn new(file: &str, caption: String, image: &georay_render::RgbaImage) -> Self {
         Self { file: file.into(), caption, width_px: image.width, height_px: image.height }
     }
+
+    /// The figure of a PNG already written under the report folder `out` (its path made relative).
+    pub fn from_png(out: &std::path::Path, png: &std::path::Path, caption: String) -> crate::Result<Self> {
+        let image = super::draw::load_image(png, 1.0)?;
+        let file = png.strip_prefix(out).unwrap_or(png).to_string_lossy().replace('\\', "/");
+        Ok(Self::new(&file, caption, &image))
+    }
 }

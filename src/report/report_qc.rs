@@ -93,6 +93,14 @@ pub fn calibration_section(
         let (delivered, truth, lane_corners) = sim_qc_inputs(project_path)?;
         // A given file of 3D points only replaces the lane corners.
         let points = file.map_or(lane_corners, |f| f.check_points());
+        if points.is_empty() {
+            section.note = Some(
+                "simulated dataset (ground_truth/) without check points: only the corridor scene paints the lane \
+                 dashes used as truth check points; give a check-point file (--check-points)"
+                    .into(),
+            );
+            return Ok(section);
+        }
         let options = QcOptions::default();
         section.truth = Some(calibration_qc(&delivered, &truth, &points, &options)?);
         let mut pairs = Vec::new();

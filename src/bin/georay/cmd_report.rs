@@ -26,6 +26,18 @@ pub struct Args {
     /// A `georay eval --json` output: its APE / RPE numbers.
     #[arg(long = "eval")]
     eval_json: Option<PathBuf>,
+    /// Lane ROIs (`georay lanes extract`'s rois.json, or a hand-edited file) over the first
+    /// project: a table and the ROIs drawn as `georay lanes show` draws them.
+    #[arg(long)]
+    rois: Option<PathBuf>,
+    /// Plot layout (GeoJSON of plot polygons, or a corners CSV with --layout-epsg): the projects
+    /// are the trial's datasets (dates, platforms); statistics of every plot and one plot across
+    /// dates.
+    #[arg(long)]
+    layout: Option<PathBuf>,
+    /// EPSG code of the layout's coordinates (4326: WGS84 lon/lat, GeoJSON's default).
+    #[arg(long, requires = "layout")]
+    layout_epsg: Option<u16>,
     /// Points drawn in a top view at most (the density map counts every point).
     #[arg(long, default_value_t = 2_000_000)]
     max_points_drawn: usize,
@@ -41,6 +53,12 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         check_points: args.check_points.clone(),
         colorized: args.colorized.clone(),
         eval_json: args.eval_json.clone(),
+        rois: args.rois.clone(),
+        layout: args.layout.clone(),
+        layout_crs: args.layout_epsg.map(|code| match code {
+            4326 => georay::apps::plots::layout::LayoutCrs::Wgs84,
+            code => georay::apps::plots::layout::LayoutCrs::Epsg(code),
+        }),
     };
     let options = ReportOptions { max_points_drawn: args.max_points_drawn.max(1) };
     let bar = crate::progress::spinner(!args.json);
