@@ -164,6 +164,10 @@ impl Project {
             *tp = resolve(tp);
             must_exist("trajectory.times_path", tp, false)?;
         }
+        if let Some(ap) = &mut t.accuracy_path {
+            *ap = resolve(ap);
+            must_exist("trajectory.accuracy_path", ap, false)?;
+        }
         check.frame("trajectory.frame", &t.frame)?;
         check.unique_names("lidars", self.lidars.iter().map(|l| l.name.as_str()))?;
         for (i, lidar) in self.lidars.iter_mut().enumerate() {
@@ -218,6 +222,7 @@ impl Project {
         let mut out = self.clone();
         out.trajectory.path = relative(&out.trajectory.path);
         out.trajectory.times_path = out.trajectory.times_path.as_deref().map(relative);
+        out.trajectory.accuracy_path = out.trajectory.accuracy_path.as_deref().map(relative);
         for lidar in &mut out.lidars {
             lidar.paths = lidar.paths.iter().map(|p| relative(p)).collect();
         }

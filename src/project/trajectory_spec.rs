@@ -29,6 +29,10 @@ pub struct TrajectorySpec {
     /// SBET only: GPS week of the first record; when set, times are LAS adjusted standard GPS time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gps_week: Option<u32>,
+    /// The trajectory's accuracy file (Applanix `smrmsg_*.out`), for the QC report; without it the
+    /// report looks for `smrmsg*.out` beside the trajectory file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy_path: Option<PathBuf>,
 }
 
 impl Default for TrajectorySpec {
@@ -40,6 +44,7 @@ impl Default for TrajectorySpec {
             times_path: None,
             sbet_heading: None,
             gps_week: None,
+            accuracy_path: None,
         }
     }
 }

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::draw::font;
 use super::html_sections::report_html;
+use super::report_accuracy::{sbet_accuracy, SbetAccuracy};
 use super::report_dataset::{dataset_summary, trajectory_quality, DatasetSummary, TrajectoryQuality};
 use super::report_figure::Figure;
 use super::report_lanes::{lanes_section, LanesSection};
@@ -63,6 +64,9 @@ pub struct ProjectSection {
     pub map_figures: Vec<Figure>,
     pub trajectory: TrajectoryQuality,
     pub trajectory_figures: Vec<Figure>,
+    /// The trajectory's accuracy file (smrmsg), when it has one.
+    pub sbet_accuracy: Option<SbetAccuracy>,
+    pub sbet_accuracy_note: Option<String>,
     pub calibration: CalibrationSection,
 }
 
@@ -138,6 +142,12 @@ pub fn write_report(
         let (maps, map_figures) = write_maps(ctx, &files, &trajectory, out, &stem, options.max_points_drawn)?;
         progress(&format!("{}: trajectory quality", path.display()));
         let (quality, trajectory_figures) = trajectory_quality(&trajectory, out, &stem, &font)?;
+        let accuracy = sbet_accuracy(&project, out, &stem, &font)?;
+        let accuracy_note = accuracy.is_none().then(|| {
+            "no accuracy file: name it with [trajectory] accuracy_path, or put the Applanix smrmsg*.out beside the \
+             trajectory file"
+                .to_string()
+        });
         progress(&format!("{}: calibration QC", path.display()));
         let calibration = calibration_section(path, &catalog, inputs.check_points.as_deref(), out, &stem, &font)?;
         projects.push(ProjectSection {
@@ -146,6 +156,8 @@ pub fn write_report(
             map_figures,
             trajectory: quality,
             trajectory_figures,
+            sbet_accuracy: accuracy,
+            sbet_accuracy_note: accuracy_note,
             calibration,
         });
         if first.is_none() {

@@ -60,12 +60,47 @@ fn project_section(p: &mut Page, at: &str) {
         row("largest gap, s", "largest_gap_s", Some(4)),
         row("mean speed, m/s", "mean_speed_mps", Some(3)),
         row("max speed, m/s", "max_speed_mps", Some(3)),
-        row("SBET accuracy", "sbet_accuracy", None),
     ]);
     let gaps = [("gap start, s", "start_s", Some(3)), ("duration, s", "duration_s", Some(4))];
     p.list_table(&format!("{t}/gap_list"), &gaps, 20);
     p.figures(&format!("{at}/trajectory_figures"));
+    accuracy_part(p, &format!("{at}/sbet_accuracy"), &format!("{at}/sbet_accuracy_note"));
     calibration_section(p, &format!("{at}/calibration"));
+}
+
+fn accuracy_part(p: &mut Page, at: &str, note: &str) {
+    p.push("<h3>SBET accuracy</h3>");
+    if !p.exists(at) {
+        p.push(&format!("<p class=\"note\">{}</p>", p.text(note)));
+        return;
+    }
+    p.kv_table(&[
+        ("file", format!("{at}/file"), None),
+        ("records", format!("{at}/records"), Some(0)),
+        ("first record, s", format!("{at}/time_span_s/0"), Some(3)),
+        ("last record, s", format!("{at}/time_span_s/1"), Some(3)),
+    ]);
+    let mut t = String::from("<table><tr><th>RMS</th><th>median</th><th>p95</th><th>max</th></tr>");
+    for (label, field) in [
+        ("north, m", "north_rms_m"),
+        ("east, m", "east_rms_m"),
+        ("down, m", "down_rms_m"),
+        ("horizontal, m", "horizontal_rms_m"),
+        ("roll, arcmin", "roll_rms_arcmin"),
+        ("pitch, arcmin", "pitch_rms_arcmin"),
+        ("heading, arcmin", "heading_rms_arcmin"),
+    ] {
+        let c = |q: &str| p.num(&format!("{at}/{field}/{q}"), 4);
+        t.push_str(&format!(
+            "<tr><th>{label}</th><td>{}</td><td>{}</td><td>{}</td></tr>",
+            c("median"),
+            c("p95"),
+            c("max")
+        ));
+    }
+    t.push_str("</table>");
+    p.push(&t);
+    p.figure(&format!("{at}/figure"));
 }
 
 fn verdict(p: &Page, pointer: &str) -> String {

@@ -17,6 +17,7 @@ pub mod plots_report;
 pub mod plots_snapshots;
 pub mod plots_view3d;
 pub mod qc_panel;
+pub mod report_accuracy;
 pub mod report_dataset;
 pub mod report_figure;
 pub mod report_lanes;

@@ -92,8 +92,6 @@ pub struct TrajectoryQuality {
     pub roll_range_deg: [f64; 2],
     pub pitch_range_deg: [f64; 2],
     pub heading_range_deg: [f64; 2],
-    /// SBET accuracy (smrmsg): not read yet; says so.
-    pub sbet_accuracy: String,
 }
 
 fn camera_model_name(project: &Project, i: usize) -> String {
@@ -205,7 +203,6 @@ pub fn trajectory_quality(
         roll_range_deg: range_deg(&second(&roll)),
         pitch_range_deg: range_deg(&second(&pitch)),
         heading_range_deg: range_deg(&second(&heading)),
-        sbet_accuracy: "not present: georay does not read SBET accuracy (smrmsg) files yet".into(),
     };
     let chart = |title: String, y: &str, series: Vec<Series>| LineChart {
         title,

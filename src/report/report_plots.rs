@@ -188,5 +188,9 @@ fn height_chart(stats: &[DatasetStats], dir: &Path, out: &Path) -> Result<Figure
             format!("{} {} {}", s.date, s.platform, m.map_or("-".into(), |m| format!("{m:.2} m")))
         })
         .collect();
-    Figure::from_png(out, &png, format!("Canopy height p95 of every plot, one line per dataset; means: {}.", means.join(", ")))
+    Figure::from_png(
+        out,
+        &png,
+        format!("Canopy height p95 of every plot, one line per dataset; means: {}.", means.join(", ")),
+    )
 }

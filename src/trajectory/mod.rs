@@ -7,6 +7,7 @@ pub mod gps_time;
 mod interpolate;
 pub mod kitti;
 pub mod sbet;
+pub mod smrmsg;
 pub(crate) mod text;
 pub mod tum;
 

@@ -51,6 +51,7 @@ mod qc_check_points;
 mod qc_snapshots;
 mod registration;
 mod render_jobs_cli;
+mod report_accuracy;
 mod report_apps;
 mod report_browser;
 mod report_cli;
