@@ -4,6 +4,7 @@
 mod buffers;
 mod context;
 mod pipeline;
+mod process_device;
 mod resolved;
 
 pub use buffers::{
@@ -12,4 +13,5 @@ pub use buffers::{
 };
 pub use context::{AdapterSummary, GpuContext, GpuOptions, ENV_MAX_BINDING_BYTES, ENV_NO_INT64_ATOMICS};
 pub use pipeline::ComputeKernel;
+pub use process_device::ProcessDevice;
 pub use resolved::{Compute, ResolvedBackend};
