@@ -87,6 +87,14 @@ pub fn check_finite(points: &[DVec3], name: &str) -> PyResult<()> {
 /// An (N, 3) float64 or float32 array (or anything `numpy.asarray` turns into one) of finite
 /// points; float64 C-contiguous input is borrowed, not copied.
 pub fn points_arg<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Points<'py>> {
+    let points = points_arg_unchecked(obj, name)?;
+    check_finite(points.as_slice(), name)?;
+    Ok(points)
+}
+
+/// [`points_arg`] without the finiteness scan, for callers whose library call reports a
+/// non-finite point itself (projection's `NonFinite` reject), so the points are read once.
+pub fn points_arg_unchecked<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Points<'py>> {
     let array = as_ndarray(obj, name)?;
     check_shape(&array, name, 3)?;
     let points = if let Ok(a) = array.cast::<PyArray2<f64>>() {
@@ -106,7 +114,6 @@ pub fn points_arg<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Points<'
             dtype_name(&array)
         )));
     };
-    check_finite(points.as_slice(), name)?;
     Ok(points)
 }
 

@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::arrays::{matrix_from_vec, points_arg, points_to_array, pose_arg};
+use crate::arrays::{matrix_from_vec, points_arg_unchecked, points_to_array, pose_arg};
 use crate::errors::{raise, IntoPy};
 
 /// `project`'s `(uv, valid)`.
@@ -215,20 +215,28 @@ impl Camera {
         points: &Bound<'py, PyAny>,
         camera_from_world: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Vec<f64>, Vec<u32>)> {
-        let points = points_arg(points, "points")?;
+        let points = points_arg_unchecked(points, "points")?;
         let pose = match camera_from_world {
             Some(m) => pose_arg(m, "camera_from_world")?,
             None => Pose::IDENTITY,
         };
         let slice = points.as_slice();
         let camera = self.inner;
-        py.detach(|| {
+        let projected = py.detach(|| {
             // u, v interleaved: the (N, 2) array's memory, filled in place as DVec2 (same layout).
             let mut pixels = vec![0.0f64; 2 * slice.len()];
             let mut codes = vec![0u32; slice.len()];
             let pixels_px: &mut [DVec2] = bytemuck::cast_slice_mut(&mut pixels);
             project_points_f64(&camera, &pose, slice, pixels_px, &mut codes).map(|()| (pixels, codes))
-        })
-        .py_err()
+        });
+        let (pixels, codes) = projected.py_err()?;
+        // A non-finite input point is bad input here, as for every array argument (the library
+        // marked it NonFinite; its first index is named).
+        let non_finite = RejectReason::NonFinite.code();
+        if let Some(i) = codes.iter().position(|&c| c == non_finite) {
+            let p = slice[i];
+            return Err(raise("InvalidInputError", format!("points[{i}] is not finite: ({}, {}, {})", p.x, p.y, p.z)));
+        }
+        Ok((pixels, codes))
     }
 }

@@ -18,6 +18,7 @@ mod register;
 mod render;
 mod result;
 mod sim;
+mod timing;
 mod trajectory;
 
 use pyo3::prelude::*;
@@ -54,6 +55,8 @@ fn _georay(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::render_points, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::_borrows_points, m)?)?;
+    m.add_function(wrap_pyfunction!(timing::_rust_register_s, m)?)?;
+    m.add_function(wrap_pyfunction!(timing::_rust_project_s, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

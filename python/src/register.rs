@@ -120,19 +120,15 @@ pub fn register(
     let source = points_arg(source_xyz, "source_xyz")?;
     let target = points_arg(target_xyz, "target_xyz")?;
     let init = init.map(|m| pose_arg(m, "init")).transpose()?.unwrap_or(Pose::IDENTITY);
-    let method = match method {
-        "plane" => IcpMethod::PointToPlane,
-        "point" => IcpMethod::PointToPoint,
-        _ => return Err(raise("InvalidInputError", format!("method must be \"plane\" or \"point\", got {method:?}"))),
-    };
-    let config = MultiScaleConfig {
+    let config = config(
+        method,
         voxel_m,
         correspondence_per_voxel,
         coarse_correspondence_per_voxel,
-        icp: IcpConfig { method, huber_delta_m: huber_m, max_iterations, ..IcpConfig::default() },
-        outliers: (outlier_std > 0.0).then_some(OutlierConfig { std_ratio: outlier_std, ..OutlierConfig::default() }),
-        ..MultiScaleConfig::default()
-    };
+        max_iterations,
+        huber_m,
+        outlier_std,
+    )?;
     let (source, target) = (source.as_slice(), target.as_slice());
     let (registration, backend) = py.detach(|| {
         let resolved = resolve(backend)?;
@@ -140,4 +136,34 @@ pub fn register(
         lib_register(source, target, init, &config, resolved).py_err().map(|r| (r, name))
     })?;
     Ok(RegistrationResult { inner: registration.result, timings: registration.timings, backend })
+}
+
+/// The multi-scale configuration of `georay register`'s flags (the CLI's mapping).
+pub fn config(
+    method: &str,
+    voxel_m: f64,
+    correspondence_per_voxel: f64,
+    coarse_correspondence_per_voxel: f64,
+    max_iterations: usize,
+    huber_m: Option<f64>,
+    outlier_std: f64,
+) -> PyResult<MultiScaleConfig> {
+    let method = match method {
+        "plane" => IcpMethod::PointToPlane,
+        "point" => IcpMethod::PointToPoint,
+        _ => return Err(raise("InvalidInputError", format!("method must be \"plane\" or \"point\", got {method:?}"))),
+    };
+    Ok(MultiScaleConfig {
+        voxel_m,
+        correspondence_per_voxel,
+        coarse_correspondence_per_voxel,
+        icp: IcpConfig { method, huber_delta_m: huber_m, max_iterations, ..IcpConfig::default() },
+        outliers: (outlier_std > 0.0).then_some(OutlierConfig { std_ratio: outlier_std, ..OutlierConfig::default() }),
+        ..MultiScaleConfig::default()
+    })
+}
+
+/// `register()`'s defaults.
+pub fn default_config() -> PyResult<MultiScaleConfig> {
+    config("plane", 0.25, 3.0, COARSE_CORRESPONDENCE_PER_VOXEL, 50, None, 3.0)
 }
