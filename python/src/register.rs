@@ -94,12 +94,13 @@ impl RegistrationResult {
 /// Registers `source_xyz` onto `target_xyz` ((N, 3) float64 arrays, borrowed without a copy when
 /// C-contiguous) by multi-scale ICP (voxel edges 2.5, 1.5, 1.0 x `voxel_m`), as `georay register`
 /// does with the same options and defaults. `init` is a 4x4 initial `target_from_source`.
+/// `coarse_correspondence_per_voxel` None = the CLI's default (the coarser stages' reach).
 /// `backend` "cpu" | "gpu" | "auto". The GIL is released while it runs. A run that did not
 /// converge is returned with `converged=False` (the CLI exits 4 for it).
 #[pyfunction]
 #[pyo3(signature = (
     source_xyz, target_xyz, *, init = None, method = "plane", voxel_m = 0.25, correspondence_per_voxel = 3.0,
-    coarse_correspondence_per_voxel = COARSE_CORRESPONDENCE_PER_VOXEL, max_iterations = 50, huber_m = None,
+    coarse_correspondence_per_voxel = None, max_iterations = 50, huber_m = None,
     outlier_std = 3.0, backend = "auto"
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -111,7 +112,7 @@ pub fn register(
     method: &str,
     voxel_m: f64,
     correspondence_per_voxel: f64,
-    coarse_correspondence_per_voxel: f64,
+    coarse_correspondence_per_voxel: Option<f64>,
     max_iterations: usize,
     huber_m: Option<f64>,
     outlier_std: f64,
@@ -124,7 +125,7 @@ pub fn register(
         method,
         voxel_m,
         correspondence_per_voxel,
-        coarse_correspondence_per_voxel,
+        coarse_correspondence_per_voxel.unwrap_or(COARSE_CORRESPONDENCE_PER_VOXEL),
         max_iterations,
         huber_m,
         outlier_std,

@@ -4,6 +4,7 @@ the same library call holds (0.05 m, 0.5 deg of small_gicp's T_target_source), a
 
 import json
 import os
+import threading
 import pathlib
 import subprocess
 
@@ -89,3 +90,25 @@ def test_known_synthetic_transform_is_recovered():
     assert np.array_equal(source, (target - truth[:3, 3]) @ truth[:3, :3])
     d = result.as_dict()
     assert d["result"]["converged"] is True and d["backend"] in ("cpu", "gpu")
+
+
+def test_register_releases_the_gil(koide):
+    """While register runs on a worker thread, the main thread keeps running Python code."""
+    _, source, target, _ = koide
+    started, done = threading.Event(), threading.Event()
+
+    def work():
+        started.set()
+        georay.register(source, target, backend="cpu")
+        done.set()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    started.wait()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+    worker.join()
+    # Holding the GIL for the whole call would leave this loop a few switch intervals (5 ms each)
+    # of a call that takes ~0.1 s; released, it spins freely (millions of iterations).
+    assert ticks > 100_000, ticks

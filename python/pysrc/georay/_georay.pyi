@@ -193,7 +193,7 @@ def register(
     method: Literal["plane", "point"] = "plane",
     voxel_m: float = 0.25,
     correspondence_per_voxel: float = 3.0,
-    coarse_correspondence_per_voxel: float = ...,
+    coarse_correspondence_per_voxel: Optional[float] = None,
     max_iterations: int = 50,
     huber_m: Optional[float] = None,
     outlier_std: float = 3.0,
