@@ -99,7 +99,8 @@ pub fn points_arg_unchecked<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResul
     check_shape(&array, name, 3)?;
     let points = if let Ok(a) = array.cast::<PyArray2<f64>>() {
         let view = a.try_readonly().map_err(|e| PyTypeError::new_err(format!("{name}: {e}")))?;
-        if view.as_slice().is_ok() {
+        // as_slice() also accepts Fortran order, whose memory is column-major: C order only.
+        if a.is_c_contiguous() && view.as_slice().is_ok() {
             Points::Borrowed(view)
         } else {
             Points::Owned(view.as_array().rows().into_iter().map(|r| DVec3::new(r[0], r[1], r[2])).collect())

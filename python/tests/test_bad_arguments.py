@@ -81,3 +81,28 @@ def test_backend_gpu_without_adapter_or_with_lavapipe_is_clear():
         assert "no GPU adapter found" in str(e)
     else:
         assert gpu["backend"] == "gpu" and gpu["adapter"]
+
+
+def test_the_message_is_the_one_the_cli_prints(tmp_path):
+    import subprocess
+
+    from test_register import georay_bin
+
+    bad = tmp_path / "truncated.ply"
+    bad.write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\nproperty float y\n"
+                    b"property float z\nend_header\n" + bytes(20))
+    with pytest.raises(georay.FormatError) as info:
+        georay.read_points(bad)
+    cli = subprocess.run([georay_bin(), "inspect", str(bad)], capture_output=True, text=True)
+    assert cli.returncode == 3
+    assert str(info.value) in cli.stderr, (str(info.value), cli.stderr)
+
+
+def test_float64_c_contiguous_points_are_borrowed_others_converted():
+    from georay import _georay
+
+    assert _georay._borrows_points(np.zeros((4, 3)))
+    assert not _georay._borrows_points(np.zeros((4, 3), order="F"))
+    assert not _georay._borrows_points(np.zeros((4, 3), dtype=np.float32))
+    # A list becomes one float64 array through numpy.asarray, which is then used without a second copy.
+    assert _georay._borrows_points([[0.0, 0.0, 1.0]])

@@ -114,5 +114,7 @@ def test_float32_and_strided_inputs_give_the_same_pixels():
     wide[:, ::2] = points  # a strided (non-contiguous) view
     uv_strided, _ = camera.project(wide[:, ::2])
     np.testing.assert_array_equal(uv, uv_strided)
+    uv_fortran, _ = camera.project(np.asfortranarray(points))
+    np.testing.assert_array_equal(uv, uv_fortran)
     uv32, _ = camera.project(points.astype(np.float32))
     assert np.nanmax(np.abs(uv32 - uv)) < 1e-3
