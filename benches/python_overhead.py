@@ -20,7 +20,8 @@ Python and Rust alternate which runs first):
       - the same library call (`fusion::project_batch::project_points_f64`, output buffers allocated
         per call) timed in Rust (`georay._georay._rust_project_s`);
       - `cv2.projectPoints(points, 0, 0, K, dist)` (OpenCV's own Python call; single-threaded).
-Overhead = (Python - Rust) / Rust. The goal is < 5 %.
+Overhead = (Python - Rust) / Rust, of the medians and of the minima (the least disturbed runs on a
+loaded machine). The goal is < 5 %.
 """
 
 import argparse
@@ -112,6 +113,7 @@ def main():
         times["cv2_project_points"].append(timed(lambda: cv2.projectPoints(points, np.zeros(3), np.zeros(3), K,
                                                                            dist)))
     med = {k: statistics.median(v) for k, v in times.items() if v}
+    best = {k: min(v) for k, v in times.items() if v}
     uv, valid = camera.project(points)
     expected, _ = cv2.projectPoints(points, np.zeros(3), np.zeros(3), K, dist)
     agree_px = float(np.abs(uv[valid] - expected.reshape(-1, 2)[valid]).max())
@@ -121,6 +123,9 @@ def main():
         "koide_points": [len(source), len(target)],
         "project_points": n,
         "median_s": med,
+        "min_s": best,
+        "register_overhead_percent_of_min": 100 * (best["register_python"] - best["register_rust"]) / best["register_rust"],
+        "project_overhead_percent_of_min": 100 * (best["project_python"] - best["project_rust"]) / best["project_rust"],
         "register_overhead_percent": 100 * (med["register_python"] - med["register_rust"]) / med["register_rust"],
         "project_overhead_percent": 100 * (med["project_python"] - med["project_rust"]) / med["project_rust"],
         "project_valid": int(valid.sum()),
@@ -134,14 +139,16 @@ def main():
     print(f"register, koide pair ({len(source)} -> {len(target)} points), backend cpu:")
     print(f"  georay.register (Python)    {med['register_python'] * 1e3:9.1f} ms")
     print(f"  same library call in Rust   {med['register_rust'] * 1e3:9.1f} ms   overhead "
-          f"{out['register_overhead_percent']:+.2f} % (goal < 5 %)")
+          f"{out['register_overhead_percent']:+.2f} % (goal < 5 %; of the minima "
+          f"{out['register_overhead_percent_of_min']:+.2f} %)")
     for key in ["small_gicp_plane_icp", "small_gicp_gicp"]:
         if key in med:
             print(f"  {key:<27} {med[key] * 1e3:9.1f} ms")
     print(f"projection of {n} points (pinhole + 5 distortion coefficients):")
     print(f"  Camera.project (Python)     {med['project_python'] * 1e3:9.1f} ms")
     print(f"  same library call in Rust   {med['project_rust'] * 1e3:9.1f} ms   overhead "
-          f"{out['project_overhead_percent']:+.2f} % (goal < 5 %)")
+          f"{out['project_overhead_percent']:+.2f} % (goal < 5 %; of the minima "
+          f"{out['project_overhead_percent_of_min']:+.2f} %)")
     print(f"  cv2.projectPoints           {med['cv2_project_points'] * 1e3:9.1f} ms   "
           f"(max |uv - cv2| {agree_px:.2e} px over {out['project_valid']} valid points)")
 

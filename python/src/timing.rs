@@ -6,7 +6,7 @@ use std::time::Instant;
 use georay::fusion::project_batch::project_points_f64;
 use georay::geometry::Pose;
 use georay::registration::register;
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use pyo3::prelude::*;
 
 use crate::arrays::points_arg;
@@ -15,7 +15,7 @@ use crate::device::resolve;
 use crate::errors::IntoPy;
 
 /// Seconds of each of `repeats` library `register` calls on the clouds, with `register()`'s
-/// defaults (the clouds are converted once, before the clock starts).
+/// defaults (the clouds read as `register` reads them, before the clock starts).
 #[pyfunction]
 #[pyo3(signature = (source_xyz, target_xyz, repeats, backend = "cpu"))]
 pub fn _rust_register_s(
@@ -25,15 +25,16 @@ pub fn _rust_register_s(
     repeats: usize,
     backend: &str,
 ) -> PyResult<Vec<f64>> {
-    let source: Vec<DVec3> = points_arg(source_xyz, "source_xyz")?.as_slice().to_vec();
-    let target: Vec<DVec3> = points_arg(target_xyz, "target_xyz")?.as_slice().to_vec();
+    // Borrowed as `register` borrows them (a copy here would change the allocator's state).
+    let (source, target) = (points_arg(source_xyz, "source_xyz")?, points_arg(target_xyz, "target_xyz")?);
+    let (source, target) = (source.as_slice(), target.as_slice());
     let resolved = resolve(backend)?;
     let config = crate::register::default_config()?;
     py.detach(|| {
         (0..repeats)
             .map(|_| {
                 let start = Instant::now();
-                register(&source, &target, Pose::IDENTITY, &config, resolved).map(|_| start.elapsed().as_secs_f64())
+                register(source, target, Pose::IDENTITY, &config, resolved).map(|_| start.elapsed().as_secs_f64())
             })
             .collect::<georay::Result<Vec<f64>>>()
     })
@@ -49,15 +50,19 @@ pub fn _rust_project_s(
     points: &Bound<'_, PyAny>,
     repeats: usize,
 ) -> PyResult<Vec<f64>> {
-    let points: Vec<DVec3> = points_arg(points, "points")?.as_slice().to_vec();
+    let points = points_arg(points, "points")?;
+    let points = points.as_slice();
     let camera = camera.inner;
     py.detach(|| {
         (0..repeats)
             .map(|_| {
                 let start = Instant::now();
-                let mut pixels = vec![DVec2::ZERO; points.len()];
+                // Allocated as the binding does (zeroed f64, viewed as DVec2): `vec![DVec2::ZERO; n]`
+                // writes every element, `vec![0.0; n]` gets zeroed pages from the allocator.
+                let mut pixels = vec![0.0f64; 2 * points.len()];
                 let mut codes = vec![0u32; points.len()];
-                project_points_f64(&camera, &Pose::IDENTITY, &points, &mut pixels, &mut codes)?;
+                let pixels_px: &mut [DVec2] = bytemuck::cast_slice_mut(&mut pixels);
+                project_points_f64(&camera, &Pose::IDENTITY, points, pixels_px, &mut codes)?;
                 std::hint::black_box((&pixels, &codes));
                 Ok(start.elapsed().as_secs_f64())
             })
