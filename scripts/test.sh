@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every test: installs lavapipe if needed (GPU tests fail without an adapter), then cargo test.
+# Runs every test: installs lavapipe if needed (GPU tests fail without an adapter), then cargo test,
+# then (with no arguments) the Python bindings' pytest suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/ensure_vulkan.sh
@@ -11,3 +12,7 @@ if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
 fi
 cargo test --workspace --release "$@"
+# The Python bindings (fresh venv, wheel, pytest) on a full run; a filtered run is cargo's alone.
+if [ "$#" -eq 0 ]; then
+  bash scripts/python_test.sh
+fi
