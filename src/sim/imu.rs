@@ -4,8 +4,8 @@
 use glam::DVec3;
 use serde::Serialize;
 
+use super::interfaces::BodyMotion;
 use super::noise::gaussian;
-use super::platform::Motion;
 
 /// Standard gravity, m/s^2 (ENU world: gravity is -z).
 pub const GRAVITY_MPS2: f64 = 9.80665;
@@ -58,8 +58,34 @@ pub struct ImuSample {
     pub accel_mps2: DVec3,
 }
 
+/// True IMU biases at one sample (what `simulate_imu_with_biases` added before the white noise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImuBias {
+    pub time_s: f64,
+    pub gyro_radps: DVec3,
+    pub accel_mps2: DVec3,
+}
+
 /// Sample the IMU at `rate_hz` over [start_s, end_s].
-pub fn simulate_imu(motion: &Motion, start_s: f64, end_s: f64, rate_hz: f64, noise: &ImuNoise) -> Vec<ImuSample> {
+pub fn simulate_imu(
+    motion: &(impl BodyMotion + ?Sized),
+    start_s: f64,
+    end_s: f64,
+    rate_hz: f64,
+    noise: &ImuNoise,
+) -> Vec<ImuSample> {
+    simulate_imu_with_biases(motion, start_s, end_s, rate_hz, noise).0
+}
+
+/// Sample the IMU at `rate_hz` over [start_s, end_s], with the true bias of each sample:
+/// `measured = true + bias_k + white_k`, then `bias_{k+1} = bias_k + walk_k`.
+pub fn simulate_imu_with_biases(
+    motion: &(impl BodyMotion + ?Sized),
+    start_s: f64,
+    end_s: f64,
+    rate_hz: f64,
+    noise: &ImuNoise,
+) -> (Vec<ImuSample>, Vec<ImuBias>) {
     let n = ((end_s - start_s) * rate_hz).floor() as usize + 1;
     let dt = 1.0 / rate_hz;
     let h = 1e-4;
@@ -91,11 +117,12 @@ pub fn simulate_imu(motion: &Motion, start_s: f64, end_s: f64, rate_hz: f64, noi
                 gyro_radps: gyro_true + gyro_bias + white_gyro,
                 accel_mps2: accel_true + accel_bias + white_accel,
             };
+            let bias = ImuBias { time_s: t, gyro_radps: gyro_bias, accel_mps2: accel_bias };
             gyro_bias += g(3, k) * noise.gyro_bias_walk_radps_per_sqrt_s * dt.sqrt();
             accel_bias += g(4, k) * noise.accel_bias_walk_mps2_per_sqrt_s * dt.sqrt();
-            sample
+            (sample, bias)
         })
-        .collect()
+        .unzip()
 }
 
 /// CSV text: `time_s,gyro_x_radps,gyro_y_radps,gyro_z_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2`.
@@ -110,6 +137,7 @@ pub fn imu_csv(samples: &[ImuSample]) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::super::platform::Motion;
     use super::*;
 
     #[test]

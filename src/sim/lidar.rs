@@ -1,15 +1,14 @@
-//! Spinning multi-beam LiDARs (VLP-16, HDL-32E layouts) ray cast at each firing time while the
+//! Spinning multi-beam LiDARs (VLP-16, HDL-32E, HDL-64E layouts) ray cast at each firing time while the
 //! platform moves, so scans carry motion distortion as real ones do.
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::interfaces::{BodyMotion, RayCast};
 use super::lanes_intensity::RangeFalloff;
 use super::noise::gaussian;
-use super::platform::Motion;
 use super::primitives::Ray;
-use super::scene::Scene;
 use crate::geometry::{Mounting, Pose};
 
 /// Beam layout and timing of a spinning LiDAR. Sensor frame: x forward, y left, z up (Velodyne).
@@ -48,6 +47,22 @@ impl LidarModel {
             firings_per_revolution: 2170,
             min_range_m: 1.0,
             max_range_m: 80.0,
+        }
+    }
+
+    /// Velodyne HDL-64E-like (KITTI's sensor): 64 beams, an upper block of 32 from +2 deg down in
+    /// 1/3 deg steps (to -8.33) and a lower block of 32 from -8.83 to -24.8 deg (~0.515 deg steps),
+    /// 10 Hz, 2000 azimuth steps (0.18 deg; KITTI scans hold ~1900 points per ring), 1..120 m.
+    pub fn hdl64e() -> Self {
+        let upper = (0..32).map(|i| 2.0 - f64::from(i) / 3.0);
+        let lower = (0..32).map(|i| -8.83 - (24.8 - 8.83) * f64::from(i) / 31.0);
+        Self {
+            name: "HDL-64E".into(),
+            elevations_rad: upper.chain(lower).map(f64::to_radians).collect(),
+            rotation_hz: 10.0,
+            firings_per_revolution: 2000,
+            min_range_m: 1.0,
+            max_range_m: 120.0,
         }
     }
 
@@ -99,8 +114,8 @@ pub enum IntensityModel {
 /// Simulate revolution `revolution` (0-based from `start_time_s`). Firings are cast in parallel;
 /// each sample's noise depends only on (seed, firing, beam), so output is thread-count independent.
 pub fn simulate_revolution(
-    scene: &Scene,
-    motion: &Motion,
+    scene: &(impl RayCast + ?Sized),
+    motion: &(impl BodyMotion + ?Sized),
     mounting: &Mounting,
     model: &LidarModel,
     start_time_s: f64,

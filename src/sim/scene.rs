@@ -24,6 +24,8 @@ pub enum ObjectKind {
     Cone,
     /// A traffic barrel (lanes scenario).
     Barrel,
+    /// A tunnel wall or ceiling (simulated sequences' degraded stretch).
+    Tunnel,
 }
 
 /// One object of the scene.

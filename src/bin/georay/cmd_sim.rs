@@ -4,18 +4,33 @@ use std::path::PathBuf;
 
 use georay::sim::{generate, PlotsPlatform, SceneKind, SimConfig};
 
+/// `--scene`: the simulator's worlds plus the KITTI-style sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SceneArg {
+    /// Road corridor driven by a wheel-based MMS.
+    Corridor,
+    /// Agricultural plots flown by a UAV (or driven by a tractor).
+    Plots,
+    /// A curved road with a work zone, for lane QC.
+    Lanes,
+    /// A KITTI-style LiDAR + IMU sequence along a path (KITTI 00 excerpt or the corridor) with
+    /// per-point times and exact truth, for odometry (see the sequence flags).
+    Sequence,
+}
+
 /// Arguments of `georay sim`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// World to build (lanes: curved road with a work zone for `georay lanes`).
+    /// World to build (lanes: curved road with a work zone for `georay lanes`; sequence: a
+    /// KITTI-style odometry sequence).
     #[arg(long, value_enum, default_value = "corridor")]
-    scene: SceneKind,
+    scene: SceneArg,
     /// Platform over the plots (the corridor is driven by the MMS car).
     #[arg(long, value_enum, default_value = "uav")]
     platform: PlotsPlatform,
-    /// Corridor or field length, metres.
-    #[arg(long, default_value_t = 120.0)]
-    length_m: f64,
+    /// Corridor, field or drive length, metres [default: 120; 1000 for --scene sequence].
+    #[arg(long)]
+    length_m: Option<f64>,
     /// Output folder (created); files of the same names in it are replaced.
     #[arg(long)]
     out: PathBuf,
@@ -66,11 +81,26 @@ pub struct Args {
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    sequence: crate::cmd_sim_sequence::SequenceArgs,
 }
 
 impl Args {
+    fn scene_kind(&self) -> SceneKind {
+        match self.scene {
+            SceneArg::Plots => SceneKind::Plots,
+            SceneArg::Lanes => SceneKind::Lanes,
+            SceneArg::Corridor | SceneArg::Sequence => SceneKind::Corridor,
+        }
+    }
+
+    fn length_m(&self) -> f64 {
+        self.length_m.unwrap_or(if self.scene == SceneArg::Sequence { 1000.0 } else { 120.0 })
+    }
+
     fn config(&self) -> anyhow::Result<SimConfig> {
-        anyhow::ensure!(self.length_m.is_finite() && self.length_m >= 20.0, "--length-m must be at least 20 m");
+        let length_m = self.length_m();
+        anyhow::ensure!(length_m.is_finite() && length_m >= 20.0, "--length-m must be at least 20 m");
         anyhow::ensure!(
             self.exposure_sigma.is_finite() && (0.0..=2.0).contains(&self.exposure_sigma),
             "--exposure-sigma must be 0..2"
@@ -80,8 +110,8 @@ impl Args {
             "--image-size-px must be 16..8192"
         );
         Ok(SimConfig {
-            scene: self.scene,
-            length_m: self.length_m,
+            scene: self.scene_kind(),
+            length_m,
             seed: self.seed,
             image_size_px: [self.image_size_px[0], self.image_size_px[1]],
             two_lidars: self.two_lidars,
@@ -103,7 +133,7 @@ impl Args {
 fn series_days(args: &Args) -> anyhow::Result<Option<Vec<f64>>> {
     let usage = |message: String| anyhow::Error::new(crate::exit_code::Exit { code: crate::exit_code::USAGE, message });
     let Some(n) = args.dates else { return Ok(None) };
-    if args.scene != SceneKind::Plots {
+    if args.scene != SceneArg::Plots {
         return Err(usage("--dates needs --scene plots".into()));
     }
     if !(1..=20).contains(&n) {
@@ -144,6 +174,18 @@ fn run_series(args: &Args, cfg: &SimConfig, days: &[f64]) -> anyhow::Result<()> 
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = args.config()?;
+    if args.scene == SceneArg::Sequence {
+        let noise = args.lidar_noise_m;
+        return crate::cmd_sim_sequence::run(
+            &args.sequence,
+            &args.out,
+            cfg.length_m,
+            args.seed,
+            noise,
+            !args.no_imu_noise,
+            args.json,
+        );
+    }
     georay::io::check_output_dir(&args.out)?;
     if let Some(days) = series_days(&args)? {
         return run_series(&args, &cfg, &days);

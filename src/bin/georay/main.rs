@@ -15,6 +15,7 @@ mod cmd_register;
 mod cmd_render;
 mod cmd_report;
 mod cmd_sim;
+mod cmd_sim_sequence;
 mod demo_steps;
 mod device;
 mod exit_code;
