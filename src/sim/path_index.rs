@@ -1,12 +1,11 @@
 //! A path polyline resampled by arc length with a grid index: nearest station and signed lateral
 //! offset of any ground point (road materials, clearance of objects from every pass of a path).
 
-use std::collections::HashMap;
-
 use glam::DVec2;
 
-/// Grid cell of the index, metres (queries look at the 3 x 3 cells around a point).
-const CELL_M: f64 = 16.0;
+/// Grid cell of the index, metres (queries look at the 3 x 3 cells around a point, so every path
+/// point within `CELL_M` is seen).
+const CELL_M: f64 = 8.0;
 
 /// Where a ground point lies relative to the path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,11 +22,10 @@ pub struct PathIndex {
     pub points_m: Vec<DVec2>,
     /// Arc length of each point, metres (first = `first_station_m`).
     pub stations_m: Vec<f64>,
-    cells: HashMap<(i64, i64), Vec<u32>>,
-}
-
-fn cell_of(p: DVec2) -> (i64, i64) {
-    ((p.x / CELL_M).floor() as i64, (p.y / CELL_M).floor() as i64)
+    /// Dense grid over the points' bounds (one cell of margin): point indices per cell.
+    grid_min_m: DVec2,
+    grid_size: [i64; 2],
+    cells: Vec<Vec<u32>>,
 }
 
 impl PathIndex {
@@ -51,11 +49,23 @@ impl PathIndex {
             }
             carried = len - (along - step_m);
         }
-        let mut cells: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
+        let lo = points_m.iter().fold(DVec2::INFINITY, |a, p| a.min(*p)) - DVec2::splat(CELL_M);
+        let hi = points_m.iter().fold(DVec2::NEG_INFINITY, |a, p| a.max(*p)) + DVec2::splat(CELL_M);
+        let grid_size = [((hi.x - lo.x) / CELL_M) as i64 + 1, ((hi.y - lo.y) / CELL_M) as i64 + 1];
+        let mut cells = vec![Vec::new(); (grid_size[0] * grid_size[1]) as usize];
         for (i, p) in points_m.iter().enumerate() {
-            cells.entry(cell_of(*p)).or_default().push(i as u32);
+            let c = ((*p - lo) / CELL_M).floor();
+            cells[(c.y as i64 * grid_size[0] + c.x as i64) as usize].push(i as u32);
         }
-        Self { points_m, stations_m, cells }
+        Self { points_m, stations_m, grid_min_m: lo, grid_size, cells }
+    }
+
+    fn cell(&self, cx: i64, cy: i64) -> &[u32] {
+        if (0..self.grid_size[0]).contains(&cx) && (0..self.grid_size[1]).contains(&cy) {
+            &self.cells[(cy * self.grid_size[0] + cx) as usize]
+        } else {
+            &[]
+        }
     }
 
     /// Unit tangent at point `i` (central difference).
@@ -78,11 +88,12 @@ impl PathIndex {
 
     /// Index of the nearest polyline point within about one grid cell of `p`.
     fn nearest_point(&self, p: DVec2) -> Option<usize> {
-        let (cx, cy) = cell_of(p);
+        let c = ((p - self.grid_min_m) / CELL_M).floor();
+        let (cx, cy) = (c.x as i64, c.y as i64);
         let mut best: Option<(f64, usize)> = None;
         for dx in -1..=1 {
             for dy in -1..=1 {
-                for &i in self.cells.get(&(cx + dx, cy + dy)).map_or(&[][..], |v| &v[..]) {
+                for &i in self.cell(cx + dx, cy + dy) {
                     let d = (self.points_m[i as usize] - p).length_squared();
                     if best.is_none_or(|(b, _)| d < b) {
                         best = Some((d, i as usize));

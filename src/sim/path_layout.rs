@@ -72,7 +72,7 @@ struct Placer<'a> {
 impl Placer<'_> {
     fn push(&mut self, kind: ObjectKind, shape: Shape, yaw_rad: f64, origin_m: DVec3, material: Material) {
         let id = self.objects.len() as u32 + 1;
-        self.objects.push(PlacedObject { id, kind, shape, yaw_rad, origin_m, material });
+        self.objects.push(PlacedObject::new(id, kind, shape, yaw_rad, origin_m, material));
     }
 
     /// Points along the footprint edges (local rectangle [x0, x1] x [y0, y1] placed at origin, yaw).

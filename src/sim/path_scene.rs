@@ -2,7 +2,7 @@
 //! and yawed objects in a 2D grid walked cell by cell along each ray, so a cast costs the same
 //! anywhere on a kilometres-long path (loops and crossings included).
 
-use glam::{DQuat, DVec2, DVec3};
+use glam::{DVec2, DVec3};
 use serde::Serialize;
 
 use super::interfaces::RayCast;
@@ -25,17 +25,32 @@ pub struct PlacedObject {
     pub yaw_rad: f64,
     pub origin_m: DVec3,
     pub material: Material,
+    /// (cos, sin) of the yaw, kept so a cast needs no trigonometry.
+    #[serde(skip)]
+    cos_sin_yaw: [f64; 2],
 }
 
 impl PlacedObject {
-    fn local_from_world(&self) -> DQuat {
-        DQuat::from_rotation_z(-self.yaw_rad)
+    /// An object `shape` (local frame) placed by `yaw_rad` about z and `origin_m`.
+    pub fn new(id: u32, kind: ObjectKind, shape: Shape, yaw_rad: f64, origin_m: DVec3, material: Material) -> Self {
+        Self { id, kind, shape, yaw_rad, origin_m, material, cos_sin_yaw: [yaw_rad.cos(), yaw_rad.sin()] }
+    }
+
+    /// Rotate by -yaw about z (world to local axes).
+    fn local_axes(&self, v: DVec3) -> DVec3 {
+        let [c, s] = self.cos_sin_yaw;
+        DVec3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z)
+    }
+
+    /// Rotate by +yaw about z (local to world axes).
+    fn world_axes(&self, v: DVec3) -> DVec3 {
+        let [c, s] = self.cos_sin_yaw;
+        DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z)
     }
 
     /// World-frame axis-aligned bounds.
     pub fn bounds(&self) -> (DVec3, DVec3) {
         let (lo, hi) = self.shape.bounds();
-        let r = DQuat::from_rotation_z(self.yaw_rad);
         let (mut a, mut b) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         for k in 0..8 {
             let c = DVec3::new(
@@ -43,7 +58,7 @@ impl PlacedObject {
                 if k & 2 == 0 { lo.y } else { hi.y },
                 if k & 4 == 0 { lo.z } else { hi.z },
             );
-            let w = self.origin_m + r * c;
+            let w = self.origin_m + self.world_axes(c);
             a = a.min(w);
             b = b.max(w);
         }
@@ -52,14 +67,14 @@ impl PlacedObject {
 
     /// Nearest hit (t, world normal) within (t_min, t_max).
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, DVec3)> {
-        let q = self.local_from_world();
-        let local = Ray { origin: q * (ray.origin - self.origin_m), direction: q * ray.direction };
-        self.shape.intersect(&local, t_min, t_max).map(|h| (h.t_m, q.inverse() * h.normal))
+        let local =
+            Ray { origin: self.local_axes(ray.origin - self.origin_m), direction: self.local_axes(ray.direction) };
+        self.shape.intersect(&local, t_min, t_max).map(|h| (h.t_m, self.world_axes(h.normal)))
     }
 
     /// Distance of a world point to the object's surface (0 on it).
     pub fn surface_distance_m(&self, p: DVec3) -> f64 {
-        self.shape.surface_distance_m(self.local_from_world() * (p - self.origin_m))
+        self.shape.surface_distance_m(self.local_axes(p - self.origin_m))
     }
 }
 
