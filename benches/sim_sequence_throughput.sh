@@ -35,13 +35,15 @@ meta = json.load(open(out + "/sequence.json"))
 model = meta["lidar"]["model"]
 rays = len(model["elevations_rad"]) * model["firings_per_revolution"] * s["scans"]
 wall = end - start
-rss = "n/a"
+rss, cpu = "n/a", float("nan")
 try:
-    rss = f'{int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", open(out + ".time").read()).group(1)) / 1024:.0f} MiB'
+    text = open(out + ".time").read()
+    rss = "%.0f MiB" % (int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", text).group(1)) / 1024)
+    cpu = sum(float(re.search(k + r" time \(seconds\): ([0-9.]+)", text).group(1)) for k in ("User", "System"))
 except (OSError, AttributeError):
     pass
 print(f"{lidar}: {length_m} m, {s['scans']} scans in {wall:.1f} s = {s['scans'] / wall:.2f} scans/s, "
       f"{s['points'] / s['scans']:.0f} points/scan, {rays / wall / 1e6:.2f} M rays/s, "
-      f"{s['scene_objects']} objects, peak RSS {rss}")
+      f"{s['scene_objects']} objects, CPU {cpu:.1f} s ({s['scans'] / cpu:.1f} scans per CPU-second), peak RSS {rss}")
 PY
 done

@@ -22,7 +22,7 @@ use super::interfaces::BodyMotion;
 use super::lidar::{simulate_revolution, IntensityModel, LidarModel, LidarNoise};
 use super::outputs::{kitti_chunk, write_json, write_kitti_odometry_calib};
 use super::path_layout::DegradeKind;
-use super::sequence_world::{build_sequence_world, SequenceConfig, SequenceWorld};
+use super::sequence_world::{build_sequence_world, SequenceConfig, SequencePath, SequenceWorld};
 use crate::geometry::Pose;
 use crate::io::{write_atomically, write_bytes_atomically, write_kitti_bin};
 use crate::project::{Dataset, LidarSpec, MountingSpec, Project, TrajectorySpec};
@@ -162,7 +162,8 @@ pub fn write_sequence(
     let world_from_lidar0 = poses[0];
     let relative: Vec<Pose> = poses.iter().map(|p| world_from_lidar0.inverse() * *p).collect();
     write_kitti(&out_dir.join("poses.txt"), &Trajectory::new(times.clone(), relative)?)?;
-    let rel_times: Vec<f64> = times.iter().map(|t| t - world.start_s).collect();
+    // Sweep k starts at time_origin_s + k / rotation_hz exactly (no GPS-time round-off).
+    let rel_times: Vec<f64> = (0..scans).map(|k| k as f64 * period_s).collect();
     write_times(&out_dir.join("times.txt"), &rel_times)?;
     write_kitti_odometry_calib(&out_dir.join("calib.txt"))?;
     // IMU over the written sweeps (plus the last sweep's end).
@@ -248,7 +249,10 @@ fn sequence_meta(
         },
         degraded,
         path_source: world.samples.source.clone(),
-        path: "KITTI cam0 poses to ground: x fwd = cam z, y left = -cam x; elevation dropped; heading from cam z; Gaussian smoothing (sigma 2 poses), 10 Hz cubic B-spline; roll/pitch sway 0.3 deg",
+        path: match cfg.path {
+            SequencePath::Kitti00 => "KITTI cam0 poses to ground: x fwd = cam z, y left = -cam x; elevation dropped; heading from cam z; Gaussian smoothing (sigma 2 poses), 10 Hz cubic B-spline; roll/pitch sway 0.3 deg",
+            SequencePath::Corridor => "the corridor's MMS car (x along the road, 10 m/s with speed variation and weave) sampled at 10 Hz, cubic B-spline; roll/pitch sway 0.3 deg",
+        },
         config: cfg.clone(),
     }
 }
