@@ -44,6 +44,7 @@ pub mod reference;
 pub mod registration;
 pub mod render_jobs;
 pub mod report;
+pub mod shard;
 pub mod sim;
 pub mod trajectory;
 

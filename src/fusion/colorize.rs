@@ -18,28 +18,24 @@ use rayon::prelude::*;
 
 pub use super::colorize_summary::ColorizeSummary;
 
+use super::colorize_bins::{bin_ranges, bin_slices};
 use super::colorize_blend::{rgb_u16_of, ColorPolicy, NearestViews, Observation, PointColor, UNCOLORED_IMAGE_ID};
 use super::colorize_diagnosis::{diagnose, PointExtent, DIAGNOSE_BELOW_COLORED_FRACTION};
 use super::colorize_images::ImageCache;
 use super::colorize_occluders::{droppable, project_occluders, read_ahead_done, BufferedChunk, DepthCache};
-use super::depth_map::{depth_growth_per_px, BinnedPoints, DepthTolerance, ImageView};
+use super::depth_map::{depth_growth_per_px, DepthTolerance, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
 use crate::gpu::{GpuContext, ResolvedBackend};
-use crate::io::{
-    open_point_cloud, ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasWriteOptions, LasWriter, PointChunk,
-};
+use crate::io::{open_point_cloud, ExtraField, ExtraValues, LasWriter, PointChunk};
 use crate::kernels::visibility_sample::STATUS_VISIBLE;
 use crate::project::Project;
 use crate::{Error, Result};
 
-/// Name of the per-point extra-bytes field holding the chosen image id (u32::MAX = uncoloured).
-pub const IMAGE_ID_FIELD: &str = "image_id";
-/// Name of the per-point extra-bytes field holding how many images saw the point (u16).
-pub const VIEW_COUNT_FIELD: &str = "view_count";
+pub use super::colorize_output::{colorize_write_options, IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
 
-/// Colorize options; `Default` is what `georay colorize` uses.
-#[derive(Debug, Clone, PartialEq)]
+/// Colorize options; `Default` is what `georay colorize` uses (serialized in shard plans).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ColorizeOptions {
     /// Image choice / blend policy.
     pub policy: ColorPolicy,
@@ -104,7 +100,19 @@ pub fn colorize_file(
     backend: ResolvedBackend,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
-    let started = Instant::now();
+    check_options(options)?;
+    let mut reader = open_point_cloud(input)?;
+    let total = reader.point_count();
+    let mut writer = LasWriter::create(output, colorize_write_options(reader.las_info()))?;
+    let mut next = |n: usize| Ok(reader.next_chunk(n)?.map(|points| StreamChunk { points, color: true }));
+    let summary =
+        colorize_stream(project, &mut next, &mut |c| writer.write_chunk(c), options, backend, total, progress)?;
+    writer.finish()?;
+    Ok(summary)
+}
+
+/// Errors for a zero chunk size and negative or non-finite windows, tolerances and angles.
+pub fn check_options(options: &ColorizeOptions) -> Result<()> {
     let t = &options.depth_tolerance;
     let windows =
         [options.time_window_s, options.occluder_window_s, t.absolute_m, t.relative, options.max_incidence_deg];
@@ -113,40 +121,38 @@ pub fn colorize_file(
             "chunk_points must be > 0; time and occluder windows, depth tolerances and the incidence angle finite and >= 0".into(),
         ));
     }
+    Ok(())
+}
+
+/// A chunk read by [`colorize_stream`]: points in input order and whether to colour and emit them
+/// (`color: false`: occluder context only, as a tile's buffer).
+#[derive(Debug, Clone)]
+pub struct StreamChunk {
+    pub points: PointChunk,
+    pub color: bool,
+}
+
+/// The engine of [`colorize_file`]: `next(max_points)` yields time-ordered chunks (None at the
+/// end), `emit` takes each coloured chunk in order. For time-ordered input a point's colour
+/// depends only on the points within `time_window_s + occluder_window_s` of its time, never on
+/// the chunking, so a tile that feeds its points plus that much context (as `color: false` chunks)
+/// emits the same colours as the whole run. `total_points` feeds `progress` only.
+pub fn colorize_stream(
+    project: &Project,
+    next: &mut dyn FnMut(usize) -> Result<Option<StreamChunk>>,
+    emit: &mut dyn FnMut(&PointChunk) -> Result<()>,
+    options: &ColorizeOptions,
+    backend: ResolvedBackend,
+    total_points: u64,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<ColorizeSummary> {
+    let started = Instant::now();
+    check_options(options)?;
     let trajectory = super::sensors::project_trajectory(project)?;
     let catalogue = ImageCatalog::for_colorize(project, &trajectory)?;
     let ctx = backend.kernel_device();
     let pipelines = ctx.map(SamplingPipelines::new).transpose()?;
     let gpu = ctx.zip(pipelines.as_ref());
-    let mut reader = open_point_cloud(input)?;
-    let total = reader.point_count();
-    // LAS input keeps its scale and offset: coordinates round-trip exactly and the header does not
-    // depend on the first chunk (other inputs take the first chunk's minimum).
-    let (scale_m, offset_m) = match reader.las_info() {
-        Some(info) => (info.scale_m, Some(info.offset_m)),
-        None => (LasWriteOptions::default().scale_m, None),
-    };
-    let write_options = LasWriteOptions {
-        scale_m,
-        offset_m,
-        gps_time_type: reader.las_info().map(|i| i.gps_time_type).unwrap_or(LasWriteOptions::default().gps_time_type),
-        // The input's coordinate reference system carries over (none for non-LAS input).
-        crs_vlrs: reader.las_info().map(|i| i.crs_vlrs.clone()).unwrap_or_default(),
-        extra_fields: vec![
-            ExtraFieldSpec {
-                name: IMAGE_ID_FIELD.into(),
-                data_type: ExtraType::U32,
-                description: "colour image (u32::MAX = none)".into(),
-            },
-            ExtraFieldSpec {
-                name: VIEW_COUNT_FIELD.into(),
-                data_type: ExtraType::U16,
-                description: "images seeing the point".into(),
-            },
-        ],
-        ..LasWriteOptions::default()
-    };
-    let mut writer = LasWriter::create(output, write_options)?;
     let mut run = Run {
         catalogue: &catalogue,
         cache: ImageCache::default(),
@@ -160,15 +166,17 @@ pub fn colorize_file(
     run.summary.images_outside_trajectory = catalogue.images_outside_trajectory as u64;
     run.summary.images_in_project = catalogue.images.len() as u64 + run.summary.images_outside_trajectory;
     // Chunks read but not yet written, and every read chunk some later image may need as occluders.
-    let (mut pending, mut context) = (VecDeque::<PointChunk>::new(), VecDeque::<BufferedChunk>::new());
+    let (mut pending, mut context) = (VecDeque::<StreamChunk>::new(), VecDeque::<BufferedChunk>::new());
     let ahead_s = options.time_window_s + options.occluder_window_s;
     let (mut eof, mut extent) = (false, PointExtent::new(&trajectory));
     loop {
         while !eof && (pending.is_empty() || !read_ahead_done(&context, context.len() - pending.len(), ahead_s)) {
-            match reader.next_chunk(options.chunk_points)? {
+            match next(options.chunk_points)? {
                 Some(chunk) => {
-                    let buffered = BufferedChunk::new(&chunk);
-                    extent.add(&chunk.positions_m, buffered.span_s);
+                    let buffered = BufferedChunk::new(&chunk.points);
+                    if chunk.color {
+                        extent.add(&chunk.points.positions_m, buffered.span_s);
+                    }
                     context.push_back(buffered);
                     pending.push_back(chunk);
                 }
@@ -177,14 +185,15 @@ pub fn colorize_file(
         }
         let at = context.len() - pending.len();
         let Some(chunk) = pending.pop_front() else { break };
-        let colored = run.color_chunk(&context, at, &chunk)?;
-        writer.write_chunk(&colored)?;
-        run.summary.points_in += chunk.len() as u64;
-        progress(run.summary.points_in, total);
+        if chunk.color {
+            let colored = run.color_chunk(&context, at, &chunk.points)?;
+            emit(&colored)?;
+            run.summary.points_in += chunk.points.len() as u64;
+            progress(run.summary.points_in, total_points);
+        }
         let drop = droppable(&context, at + 1, ahead_s).min(at + 1);
         context.drain(..drop);
     }
-    writer.finish()?;
     let mut s = run.summary;
     s.images_used = run.used.len() as u64;
     s.images_undecodable = run.cache.undecodable_count();
@@ -212,31 +221,6 @@ struct Run<'a> {
     gpu: Option<(&'a GpuContext, &'a SamplingPipelines)>,
     used: BTreeSet<u32>,
     summary: ColorizeSummary,
-}
-
-/// Split `items` (in `binned` order, or empty) into the kept bins' slices (empty ones for empty
-/// `items`), in `kept` order.
-fn bin_slices<'c, T>(items: &'c mut [T], binned: &BinnedPoints, kept: &[(usize, usize)]) -> Vec<&'c mut [T]> {
-    if items.is_empty() {
-        return kept.iter().filter(|&&(b, _)| b < binned.bins.len()).map(|_| &mut [][..]).collect();
-    }
-    let mut slices = Vec::with_capacity(kept.len());
-    let (mut rest, mut consumed) = (items, 0);
-    for &(bin_index, _) in kept {
-        let Some(bin) = binned.bins.get(bin_index) else { continue };
-        let (_, tail) = std::mem::take(&mut rest).split_at_mut(bin.start - consumed);
-        let (mine, tail) = tail.split_at_mut(bin.end - bin.start);
-        slices.push(mine);
-        (rest, consumed) = (tail, bin.end);
-    }
-    slices
-}
-
-/// The kept bins as (first point, offset of its projections, point count).
-fn bin_ranges(binned: &BinnedPoints, kept: &[(usize, usize)]) -> Vec<(usize, usize, usize)> {
-    kept.iter()
-        .filter_map(|&(b, offset)| binned.bins.get(b).map(|bin| (bin.start, offset, bin.end - bin.start)))
-        .collect()
 }
 
 impl Run<'_> {

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 /// How the images that see a point (in view, not occluded, not masked) colour it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum ColorPolicy {

@@ -31,7 +31,7 @@ pub struct DepthMap {
 /// How far behind the depth map a point may lie and still count as visible:
 /// `tolerance_m = absolute_m + relative * depth_m` (of the point), so it grows with range, as the
 /// LiDAR's range noise, the splat's footprint on slanted surfaces and f32 rounding do.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DepthTolerance {
     /// Range-independent part, metres. Default 0.20 m (several times a VLP-16's ~3 cm range noise).
     pub absolute_m: f64,

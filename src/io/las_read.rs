@@ -210,6 +210,26 @@ impl LasReader {
         &self.path
     }
 
+    /// Moves to point `index` (0-based; the point count = the end): the next chunk starts there.
+    /// LAZ decodes from the start of the compressed chunk holding it (the chunk table says where).
+    pub fn seek(&mut self, index: u64) -> Result<()> {
+        if index > self.info.point_count {
+            return Err(Error::format(
+                &self.path,
+                Some(index),
+                format!("seek past the last point ({} points)", self.info.point_count),
+            ));
+        }
+        self.reader.seek(index).map_err(|e| las_error(&self.path, Some(index), e))?;
+        self.next_index = index;
+        Ok(())
+    }
+
+    /// The index of the next point read.
+    pub fn position(&self) -> u64 {
+        self.next_index
+    }
+
     /// Reads the next at most `max_points` points; None at the end.
     pub fn next_chunk(&mut self, max_points: usize) -> Result<Option<PointChunk>> {
         let remaining = self.info.point_count - self.next_index;

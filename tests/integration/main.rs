@@ -54,6 +54,7 @@ mod render_jobs_cli;
 mod report_browser;
 mod report_cli;
 mod shader_validation;
+mod shard_plan;
 mod sim_surface_ids;
 mod sim_world;
 mod splat_depth_index_backends;

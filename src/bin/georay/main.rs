@@ -9,11 +9,14 @@ mod cmd_inspect;
 mod cmd_intersect;
 mod cmd_lanes;
 mod cmd_lanes_show;
+mod cmd_merge;
+mod cmd_plan;
 mod cmd_plots;
 mod cmd_qc;
 mod cmd_register;
 mod cmd_render;
 mod cmd_report;
+mod cmd_run_shard;
 mod cmd_sim;
 mod demo_steps;
 mod device;
@@ -56,6 +59,14 @@ enum Command {
     Qc(cmd_qc::Args),
     /// Batch rendering of a job file's views (tiles, perspectives, fly-through, overlays), sharded.
     Render(cmd_render::Args),
+    /// Plan a corridor's colorization as tiles for many machines (Slurm array, Kubernetes Indexed Job).
+    Plan(cmd_plan::Args),
+    /// Colorize one task of a plan (index from --index, JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID).
+    RunShard(cmd_run_shard::Args),
+    /// Merge a plan's tiles into the single-process colorize output, byte for byte.
+    Merge(cmd_merge::MergeArgs),
+    /// A plan's done and pending tiles, predicted against measured cost.
+    Status(cmd_merge::StatusArgs),
     /// The QC report folder (index.html + PNGs + report.json) of one or more projects.
     Report(cmd_report::Args),
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
@@ -117,6 +128,10 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd_render::run(args, &device),
         Command::Lanes(args) => cmd_lanes::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
+        Command::Plan(args) => cmd_plan::run(args),
+        Command::RunShard(args) => cmd_run_shard::run(args, &device),
+        Command::Merge(args) => cmd_merge::run_merge(args),
+        Command::Status(args) => cmd_merge::run_status(args),
     };
     match result {
         Ok(()) => ExitCode::from(exit_code::OK),
