@@ -5,6 +5,7 @@
 pub mod assign;
 pub mod fingerprint;
 pub mod merge;
+pub mod plan_estimate;
 pub mod plan_file;
 pub mod plan_make;
 pub mod plan_tiles;
@@ -12,6 +13,7 @@ pub mod run_shard;
 pub mod status;
 
 pub use merge::{merge_plan, MergeSummary};
+pub use plan_estimate::{estimate_plan, PaperPlan};
 pub use plan_file::{LoadedPlan, Plan, Tile};
 pub use plan_make::{make_plan, PlanOptions};
 pub use run_shard::{run_shard, ShardSummary};

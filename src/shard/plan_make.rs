@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+use glam::DVec3;
+
 use super::assign::{balance, predicted_cpu_s};
 use super::fingerprint::range_sha256;
 use super::plan_file::{input_hashes, Cost, Plan, Tile, PLAN_FORMAT};
@@ -156,24 +158,9 @@ fn cut_tiles(stations: &Stations, index: &LasChunkIndex, catalog: &ImageCatalog,
             _ => return Err(Error::format(&index.path, Some(ctx_a), "no chunk holds the tile's points")),
         };
         let (lo, hi) = stations.bbox(t0, t1, o.buffer_m);
-        let in_window = |t: f64| (k == 0 || t >= t0 - tw) && (k + 1 >= n_tiles || t <= t1 + tw);
-        let samples = box_samples(lo, hi, o.frustum_step_m);
-        let images: Vec<u32> = (0u32..)
-            .zip(&catalog.images)
-            .filter(|(_, im)| in_window(im.trajectory_time_s))
-            .filter(|(_, im)| {
-                let camera = &catalog.cameras[im.camera_index].camera;
-                samples.iter().any(|p| camera.project(im.camera_from_world.transform_point(*p)).is_ok())
-            })
-            .map(|(id, _)| id)
-            .collect();
-        let pixels = images
-            .iter()
-            .map(|&id| {
-                let c = &catalog.cameras[catalog.images[id as usize].camera_index].camera;
-                u64::from(c.width_px) * u64::from(c.height_px)
-            })
-            .sum();
+        let window =
+            [if k == 0 { f64::NEG_INFINITY } else { t0 - tw }, if k + 1 >= n_tiles { f64::INFINITY } else { t1 + tw }];
+        let (images, pixels) = tile_images(catalog, lo, hi, window, o.frustum_step_m);
         let (points, points_read) = (own_b - own_a, ctx_b - ctx_a);
         tiles.push(Tile {
             id: tiles.len() as u32,
@@ -197,4 +184,27 @@ fn cut_tiles(stations: &Stations, index: &LasChunkIndex, catalog: &ImageCatalog,
         });
     }
     Ok(tiles)
+}
+
+/// The catalogue ids of the images taken within `window_s` whose frustum holds a sample of the box
+/// `lo..hi`, and their pixel count.
+pub fn tile_images(catalog: &ImageCatalog, lo: DVec3, hi: DVec3, window_s: [f64; 2], step_m: f64) -> (Vec<u32>, u64) {
+    let samples = box_samples(lo, hi, step_m);
+    let images: Vec<u32> = (0u32..)
+        .zip(&catalog.images)
+        .filter(|(_, im)| im.trajectory_time_s >= window_s[0] && im.trajectory_time_s <= window_s[1])
+        .filter(|(_, im)| {
+            let camera = &catalog.cameras[im.camera_index].camera;
+            samples.iter().any(|p| camera.project(im.camera_from_world.transform_point(*p)).is_ok())
+        })
+        .map(|(id, _)| id)
+        .collect();
+    let pixels = images
+        .iter()
+        .map(|&id| {
+            let c = &catalog.cameras[catalog.images[id as usize].camera_index].camera;
+            u64::from(c.width_px) * u64::from(c.height_px)
+        })
+        .sum();
+    (images, pixels)
 }

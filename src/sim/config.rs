@@ -85,6 +85,16 @@ pub struct SimConfig {
     /// Empty by default (and then left out of config.json).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub plots_removed_plot_ids: Vec<u32>,
+    /// Write the trajectory, IMU and image timestamps only: no image pixels, and LiDAR files with
+    /// no points (planning a long corridor on paper). Off by default (and then left out of
+    /// config.json).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub trajectory_only: bool,
+    /// Capture only stations `[from, to)` metres along the drive of the same world (same seed and
+    /// objects): the LiDAR revolutions starting and the images taken there, exactly as the full
+    /// run has them. None (the default, left out of config.json) = the whole drive.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stretch_m: Option<[f64; 2]>,
 }
 
 impl Default for SimConfig {
@@ -109,6 +119,8 @@ impl Default for SimConfig {
             days_after_planting: 30.0,
             plots_platform: PlotsPlatform::Uav,
             plots_removed_plot_ids: Vec::new(),
+            trajectory_only: false,
+            stretch_m: None,
         }
     }
 }

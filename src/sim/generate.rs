@@ -90,8 +90,13 @@ pub fn generate(cfg: &SimConfig, out_dir: &Path, progress: &mut dyn FnMut(&str))
     write_atomically(&p, |f| std::io::Write::write_all(f, text.as_bytes()).map_err(|e| Error::io(&p, e)))?;
     files.push(p);
 
-    let (images, image_pixels) = write_cameras(&world, cfg, out_dir, &mut files, progress)?;
-    let (lidar_points, lidar_files, kitti_scans) = write_lidars(&world, cfg, &measured, out_dir, &mut files, progress)?;
+    let keep = match cfg.stretch_m {
+        Some([from_m, to_m]) => super::stretch::stretch_window(&world, from_m, to_m),
+        None => super::stretch::TimeWindow::ALL,
+    };
+    let (images, image_pixels) = write_cameras(&world, cfg, keep, out_dir, &mut files, progress)?;
+    let (lidar_points, lidar_files, kitti_scans) =
+        write_lidars(&world, cfg, keep, &measured, out_dir, &mut files, progress)?;
     super::truth::write_ground_truth(&world, cfg, out_dir, &mut files)?;
     if cfg.scene == super::config::SceneKind::Corridor {
         // A file beside the others, left out of index.json's list so every earlier output stays
@@ -142,6 +147,7 @@ pub fn image_exposure_gain(cfg: &SimConfig, camera_index: usize, k: usize) -> f6
 fn write_cameras(
     world: &World,
     cfg: &SimConfig,
+    keep: super::stretch::TimeWindow,
     out_dir: &Path,
     files: &mut Vec<PathBuf>,
     progress: &mut dyn FnMut(&str),
@@ -158,9 +164,17 @@ fn write_cameras(
         let mut times = Vec::new();
         let rays = PixelRays::new(&cam.camera);
         for (k, t) in image_times(world, cam).into_iter().enumerate() {
+            if !keep.contains(t) {
+                continue;
+            }
+            let name = format!("{k:06}.png");
+            if cfg.trajectory_only {
+                times.push(ImageTime { image: name, time_s: t });
+                images += 1;
+                continue;
+            }
             let world_from_camera = world.motion.world_from_body(t) * cam.mounting.body_from_sensor();
             let mut img = render_image(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m);
-            let name = format!("{k:06}.png");
             if cfg.surface_ids {
                 let ids = render_surface_ids(&world.scene, &rays, &world_from_camera, cam.camera.max_range_m)?;
                 write_surface_ids(&ids_dir.join(&name), &ids)?;
@@ -196,6 +210,7 @@ fn write_cameras(
 fn write_lidars(
     world: &World,
     cfg: &SimConfig,
+    keep: super::stretch::TimeWindow,
     measured: &Trajectory,
     out_dir: &Path,
     files: &mut Vec<PathBuf>,
@@ -226,6 +241,9 @@ fn write_lidars(
         let body_from_lidar = lidar.mounting.body_from_sensor();
         let (mut scan_times, mut scan_poses) = (Vec::new(), Vec::new());
         for rev in 0..revolutions {
+            if cfg.trajectory_only || !keep.contains(world.start_s + rev as f64 * period_s) {
+                continue;
+            }
             let returns = simulate_revolution(
                 &world.scene,
                 &world.motion,

@@ -22,6 +22,7 @@ pub mod primitives;
 pub mod registration_truth;
 pub mod rig;
 pub mod scene;
+pub mod stretch;
 pub mod surface_ids;
 pub mod truth;
 pub mod world;

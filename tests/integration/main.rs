@@ -55,6 +55,7 @@ mod report_browser;
 mod report_cli;
 mod shader_validation;
 mod shard_plan;
+mod sim_stretch;
 mod sim_surface_ids;
 mod sim_world;
 mod splat_depth_index_backends;

@@ -41,6 +41,11 @@ pub struct Args {
     /// As `georay colorize --occluder-window-s`.
     #[arg(long, default_value_t = ColorizeOptions::default().occluder_window_s)]
     occluder_window_s: f64,
+    /// A plan on paper: tiles from the trajectory and image timestamps only (e.g. `georay sim
+    /// --trajectory-only`), points estimated at this scan rate; writes the cost model's totals
+    /// (points, images, CPU-hours, GPU-hours by stage) instead of a runnable plan.
+    #[arg(long)]
+    estimate_points_per_s: Option<f64>,
     /// Print the plan's summary as JSON.
     #[arg(long)]
     json: bool,
@@ -62,6 +67,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
         ..PlanOptions::default()
     };
+    if let Some(rate) = args.estimate_points_per_s {
+        let paper = georay::shard::estimate_plan(&args.project, &options, rate, &args.out)?;
+        if args.json {
+            let mut value = serde_json::to_value(&paper)?;
+            value.as_object_mut().map(|o| o.remove("tile_costs"));
+            return crate::emit(&serde_json::to_string_pretty(&value)?);
+        }
+        return crate::emit(&format!(
+            "on paper: {} tiles over {:.1} km, {} points ({:.2}x read), {} image decodes of {} images: {:.1} CPU-h (LAZ {:.1}, images {:.1}, colour {:.1}) or {:.2} GPU-h + {:.1} CPU-h; merge {:.1} h -> {}",
+            paper.tiles,
+            paper.length_m / 1000.0,
+            paper.totals.points,
+            paper.read_factor,
+            paper.totals.images,
+            paper.images_distinct,
+            paper.cpu_hours_total,
+            paper.cpu_hours_laz_decode,
+            paper.cpu_hours_image_decode,
+            paper.cpu_hours_colorize,
+            paper.gpu_hours,
+            paper.cpu_hours_with_gpu,
+            paper.merge_hours,
+            args.out.display()
+        ));
+    }
     let plan = make_plan(&args.project, &options, &args.out)?;
     let t = &plan.totals;
     if args.json {

@@ -63,6 +63,17 @@ pub struct Args {
     /// date). Without --days-after-planting the dates are 16, 30, 44... days after planting.
     #[arg(long)]
     dates: Option<usize>,
+    /// Trajectory, IMU and image timestamps only: no image pixels, LiDAR files without points
+    /// (plan a long corridor on paper with `georay plan --estimate-points-per-s`).
+    #[arg(long)]
+    trajectory_only: bool,
+    /// Capture only from this station along the drive, metres (with --to-m): the same world (seed,
+    /// objects) as the full run, whose LiDAR revolutions and images in the stretch it equals.
+    #[arg(long, requires = "to_m")]
+    from_m: Option<f64>,
+    /// Capture only up to this station along the drive, metres (with --from-m).
+    #[arg(long, requires = "from_m")]
+    to_m: Option<f64>,
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
@@ -79,7 +90,16 @@ impl Args {
             self.image_size_px.iter().all(|&s| (16..=8192).contains(&s)),
             "--image-size-px must be 16..8192"
         );
+        let stretch_m = self.from_m.zip(self.to_m).map(|(a, b)| [a, b]);
+        if let Some([a, b]) = stretch_m {
+            anyhow::ensure!(
+                a.is_finite() && b.is_finite() && a >= 0.0 && b > a,
+                "--from-m must be >= 0 and below --to-m"
+            );
+        }
         Ok(SimConfig {
+            trajectory_only: self.trajectory_only,
+            stretch_m,
             scene: self.scene,
             length_m: self.length_m,
             seed: self.seed,
