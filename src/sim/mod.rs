@@ -46,6 +46,7 @@ pub mod rig;
 pub mod scene;
 pub mod sequence;
 pub mod sequence_world;
+pub mod stretch;
 pub mod surface_ids;
 pub mod truth;
 pub mod world;
