@@ -38,6 +38,7 @@ pub mod gpu;
 pub mod inspect;
 pub mod io;
 pub mod kernels;
+pub mod objects;
 pub mod project;
 #[cfg(feature = "reference")]
 pub mod reference;

@@ -12,6 +12,7 @@ pub mod html_sections;
 pub mod lanes_draw;
 pub mod lanes_show;
 pub mod lanes_snapshots;
+pub mod objects_views;
 pub mod plots_grid;
 pub mod plots_report;
 pub mod plots_snapshots;

@@ -99,6 +99,8 @@ pub fn generate(cfg: &SimConfig, out_dir: &Path, progress: &mut dyn FnMut(&str))
         let times: Vec<Vec<f64>> = world.cameras.iter().map(|c| image_times(&world, c)).collect();
         let check_points = super::check_points::simulate_check_points(&world, cfg.seed, out_dir, &times)?;
         check_points.write_json(&out_dir.join("check_points.json"))?;
+        // detections/ and ground_truth/object_map_truth.json: also left out of index.json.
+        super::object_detections::write_simulated_detections(&world, cfg.seed, out_dir, &times)?;
     }
     let project = super::truth::write_project(&world, cfg, out_dir, &lidar_files)?;
     files.push(project.clone());

@@ -14,6 +14,7 @@ pub mod lanes_truth;
 pub mod lidar;
 pub mod materials;
 pub mod noise;
+pub mod object_detections;
 pub mod outputs;
 pub mod platform;
 pub mod plots;

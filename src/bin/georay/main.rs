@@ -9,6 +9,7 @@ mod cmd_inspect;
 mod cmd_intersect;
 mod cmd_lanes;
 mod cmd_lanes_show;
+mod cmd_objects;
 mod cmd_plots;
 mod cmd_qc;
 mod cmd_register;
@@ -52,6 +53,8 @@ enum Command {
     Plots(cmd_plots::Args),
     /// Lane-width QC: markings from LiDAR intensity, widths, ROIs, ROI snapshots.
     Lanes(cmd_lanes::Args),
+    /// Objects from 2D detections and the synchronised LiDAR: 3D positions and the merged map.
+    Objects(cmd_objects::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
     /// Batch rendering of a job file's views (tiles, perspectives, fly-through, overlays), sharded.
@@ -117,6 +120,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd_render::run(args, &device),
         Command::Lanes(args) => cmd_lanes::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
+        Command::Objects(args) => cmd_objects::run(args, &device),
     };
     match result {
         Ok(()) => ExitCode::from(exit_code::OK),

@@ -1,0 +1,14 @@
+//! Objects from 2D detections and LiDAR: detection files, association of each box with the
+//! synchronised scan (median depth, tolerance, coordinate-wise median), the merged object map.
+
+pub mod associate;
+pub mod classes;
+pub mod detections;
+pub mod detections_foreign;
+pub mod detections_load;
+pub mod kitti_frames;
+pub mod matching;
+pub mod object_map;
+pub mod observe;
+pub mod outputs;
+pub mod project_run;
