@@ -2,6 +2,7 @@
 
 pub mod icp_reduce;
 pub mod nearest;
+pub mod object_position;
 pub mod project_points;
 pub mod splat_depth;
 pub mod splat_depth_index;

@@ -100,8 +100,9 @@ fn overlap(a: &Rect, b: &Rect) -> bool {
 
 fn render_points(ctx: &GpuContext, points: &[DVec3], origin: DVec3, view: &View) -> Result<(RgbaImage, (f32, f32))> {
     let positions: Vec<[f32; 3]> = points.iter().map(|p| (*p - origin).as_vec3().to_array()).collect();
-    let values: Vec<f32> = points.iter().map(|p| (p.z - origin.z) as f32).collect();
-    let (lo, hi) = height_range(&points.iter().map(|p| *p - origin).collect::<Vec<_>>());
+    // Heights as the mapping frame states them (the legend's values).
+    let values: Vec<f32> = points.iter().map(|p| p.z as f32).collect();
+    let (lo, hi) = height_range(points);
     let colors = PointColors::Scalar { values: &values, map: ColorMap::Viridis, min: lo, max: hi };
     let renderer = PointCloudRenderer::new(&ctx.device);
     let image = renderer

@@ -39,6 +39,8 @@ mod io_valid_files;
 mod kitti_projection;
 mod lanes_extract;
 mod lanes_show;
+mod objects_inputs;
+mod objects_truth;
 mod plots_cli;
 mod plots_fixture;
 mod plots_layout;
