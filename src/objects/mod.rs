@@ -12,3 +12,4 @@ pub mod object_map;
 pub mod observe;
 pub mod outputs;
 pub mod project_run;
+pub mod yolo_decode;

@@ -298,3 +298,49 @@ fn objects_kitti_frame_without_scan_is_an_error_naming_it() {
     let e = georay::objects::kitti_frames::kitti_frame_ids(tmp.path()).unwrap_err().to_string();
     assert!(e.contains("000000") && e.contains("velodyne"), "{e}");
 }
+
+/// A YOLOv8-shaped output `[1, 4 + 2, 4]` written by hand: two overlapping boxes of class 1 (NMS
+/// keeps the better), one of class 0 below the threshold, one of class 0 kept; boxes scaled from a
+/// 320 x 320 input to a 640 x 400 image. The same candidates as YOLOv5 rows `[1, 4, 5 + 2]` decode
+/// alike; a tensor of another shape is an error naming its shape.
+#[test]
+fn objects_yolo_decoding_nms_and_shape_check() {
+    use georay::objects::yolo_decode::{decode_yolo, DecodeOptions};
+    let names = vec!["tree".to_string(), "pole".to_string()];
+    // Candidates (cx, cy, w, h, score_tree, score_pole).
+    let rows = [
+        [100.0f32, 100.0, 20.0, 40.0, 0.05, 0.9],
+        [102.0, 101.0, 20.0, 40.0, 0.02, 0.8],
+        [200.0, 50.0, 10.0, 10.0, 0.1, 0.0],
+        [50.0, 250.0, 30.0, 60.0, 0.7, 0.1],
+    ];
+    let mut attributes_first = vec![0.0f32; 6 * 4];
+    for (c, row) in rows.iter().enumerate() {
+        for (a, v) in row.iter().enumerate() {
+            attributes_first[a * 4 + c] = *v;
+        }
+    }
+    let options = DecodeOptions {
+        score_threshold: 0.25,
+        iou_threshold: 0.45,
+        input_size_px: [320, 320],
+        image_size_px: [640, 400],
+    };
+    let d = decode_yolo(&[1, 6, 4], &attributes_first, &names, &options).unwrap();
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert_eq!((d[0].class.as_str(), d[1].class.as_str()), ("pole", "tree"));
+    assert!((d[0].confidence - 0.9).abs() < 1e-6);
+    let expected = [(100.0 - 10.0) * 2.0, (100.0 - 20.0) * 1.25, (100.0 + 10.0) * 2.0, (100.0 + 20.0) * 1.25];
+    for (a, b) in d[0].box_px.iter().zip(expected) {
+        assert!((a - b).abs() < 1e-4, "{:?}", d[0].box_px);
+    }
+    // YOLOv5 rows: objectness 1 reproduces the same detections.
+    let v5: Vec<f32> = rows.iter().flat_map(|r| [r[0], r[1], r[2], r[3], 1.0, r[4], r[5]]).collect();
+    assert_eq!(decode_yolo(&[1, 4, 7], &v5, &names, &options).unwrap(), d);
+    // Not a detector's output: a classifier's [1, 1000] or a wrong class count.
+    for shape in [vec![1usize, 1000], vec![1, 9, 4], vec![2, 6, 4]] {
+        let n: usize = shape.iter().product();
+        let e = decode_yolo(&shape, &vec![0.0; n], &names, &options).unwrap_err().to_string();
+        assert!(e.contains("not a YOLO detector") && e.contains(&format!("{shape:?}")), "{e}");
+    }
+}
