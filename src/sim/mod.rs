@@ -31,6 +31,7 @@ pub mod lanes_truth;
 pub mod lidar;
 pub mod materials;
 pub mod noise;
+pub mod object_detections;
 pub mod outputs;
 pub mod path_index;
 pub mod path_layout;

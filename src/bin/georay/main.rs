@@ -10,6 +10,7 @@ mod cmd_intersect;
 mod cmd_lanes;
 mod cmd_lanes_show;
 mod cmd_merge;
+mod cmd_objects;
 mod cmd_plan;
 mod cmd_plots;
 mod cmd_qc;
@@ -56,6 +57,8 @@ enum Command {
     Plots(cmd_plots::Args),
     /// Lane-width QC: markings from LiDAR intensity, widths, ROIs, ROI snapshots.
     Lanes(cmd_lanes::Args),
+    /// Objects from 2D detections and the synchronised LiDAR: 3D positions and the merged map.
+    Objects(cmd_objects::Args),
     /// Calibration QC against a truth: report.json and a PNG per camera.
     Qc(cmd_qc::Args),
     /// Batch rendering of a job file's views (tiles, perspectives, fly-through, overlays), sharded.
@@ -133,6 +136,7 @@ fn main() -> ExitCode {
         Command::RunShard(args) => cmd_run_shard::run(args, &device),
         Command::Merge(args) => cmd_merge::run_merge(args),
         Command::Status(args) => cmd_merge::run_status(args),
+        Command::Objects(args) => cmd_objects::run(args, &device),
     };
     match result {
         Ok(()) => ExitCode::from(exit_code::OK),
