@@ -4,7 +4,8 @@
 Starts: the reference transform (koide_gicp_pair/T_target_source.txt, small_gicp's) perturbed by a yaw
 of -30..30 deg (10 deg steps) about the source origin and a horizontal offset of 0 or 2 m along +-x and
 +-y (35 starts). Both tools get the same initial guess `T_ref @ delta` and the same schedule: voxel edges
-2.5, 1.5, 1.0 x VOXEL (0.25 m), max correspondence 3 x the stage's voxel, at most 50 iterations per stage,
+2.5, 1.5, 1.0 x VOXEL (0.25 m), max correspondence 3 x the stage's voxel (georay's coarse stages use its
+default, 5; --open3d-coarse-per-voxel 5 gives Open3D the same), at most 50 iterations per stage,
 normals from the 10 nearest neighbours (Open3D: KNN(10) per stage, as georay estimates them once on the
 finest cloud and averages them for coarser ones). A start succeeds when the result is within 0.1 m and
 1 deg of the reference. Prints a table per start and the success counts; exits non-zero when georay's
@@ -42,14 +43,15 @@ def delta(yaw_deg, dx, dy):
     return D
 
 
-def open3d_multiscale(o3d, src, tgt, init):
+def open3d_multiscale(o3d, src, tgt, init, coarse_per_voxel=3.0):
     reg = o3d.pipelines.registration
     T = init
-    for scale in SCALES:
+    for k, scale in enumerate(SCALES):
         v = VOXEL * scale
         s, t = src.voxel_down_sample(v), tgt.voxel_down_sample(v)
         t.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(10))
-        r = reg.registration_icp(s, t, 3 * v, T, reg.TransformationEstimationPointToPlane(),
+        reach = 3.0 if k == len(SCALES) - 1 else coarse_per_voxel
+        r = reg.registration_icp(s, t, reach * v, T, reg.TransformationEstimationPointToPlane(),
                                  reg.ICPConvergenceCriteria(max_iteration=50))
         T = r.transformation
     return T
@@ -73,6 +75,8 @@ def main():
     ap.add_argument("--data", default=os.environ.get("GEORAY_DATA", os.path.join(here, "..", "..", "shared", "data")))
     ap.add_argument("--georay-arg", action="append", default=[], metavar="ARG",
                     help="extra argument passed to georay register (repeat for each), to compare settings")
+    ap.add_argument("--open3d-coarse-per-voxel", type=float, default=3.0,
+                    help="Open3D's coarse-stage reach in voxel edges (georay's default is 5; the finest stage is 3 for both)")
     ap.add_argument("--only", choices=("georay", "open3d"), help="run one tool only")
     args = ap.parse_args()
     import open3d as o3d
@@ -96,7 +100,7 @@ def main():
                 if name == "georay":
                     T, note = georay_register(args.georay, src_path, tgt_path, init, work, args.georay_arg)
                 else:
-                    T, note = open3d_multiscale(o3d, src, tgt, init), ""
+                    T, note = open3d_multiscale(o3d, src, tgt, init, args.open3d_coarse_per_voxel), ""
                 if T is None:
                     cells.append(f"failed ({note})")
                     continue

@@ -84,12 +84,14 @@ impl IcpConfig {
 }
 
 /// The step `delta` (applied as `delta * pose`) from the sums, both metrics.
-fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
+fn step(s: &Sums, anchor_m: DVec3, plane: bool, translation_floor: f64) -> Pose {
     let (rotation, translation_about_anchor) = if plane {
         // Gauss-Newton: (J^T W J) xi = -J^T W r, xi = (omega, v); truncated pseudo-inverse.
         let b = s.jtr.map(|x| -x);
-        let (xi, _) = solve_psd(&s.jtj(), &b, 1e-12);
-        (rotation_from_rotvec(DVec3::new(xi[0], xi[1], xi[2])), DVec3::new(xi[3], xi[4], xi[5]))
+        let jtj = s.jtj();
+        let (xi, _) = solve_psd(&jtj, &b, 1e-12);
+        let v = unconstrained_removed(&jtj, DVec3::new(xi[3], xi[4], xi[5]), translation_floor);
+        (rotation_from_rotvec(DVec3::new(xi[0], xi[1], xi[2])), v)
     } else {
         // Horn: centred cross-covariance S = sum w p q^T - W p̄ q̄^T; then t = q̄ - R p̄.
         let (pm, qm) = (s.sum_p / s.weight, s.sum_q / s.weight);
@@ -104,6 +106,24 @@ fn step(s: &Sums, anchor_m: DVec3, plane: bool) -> Pose {
     };
     // p'' = R (p' - a) + a + v  =>  delta = (R, a - R a + v).
     Pose::new(rotation, anchor_m - rotation * anchor_m + translation_about_anchor)
+}
+
+/// The translation step `v` without its components along the directions the translation block of
+/// `J^T J` hardly constrains (eigenvalue below `floor` times the largest): in a corridor (a floor
+/// and two walls) the step along the axis is noise, and taking it drifts the solution (the
+/// solution remapping of Zhang, Kaess and Singh 2016, "On degeneracy of optimization-based state
+/// estimation problems", applied to the translation block).
+fn unconstrained_removed(jtj: &[[f64; 6]; 6], v: DVec3, floor: f64) -> DVec3 {
+    let block: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| jtj[3 + i][3 + j]));
+    let (values, vectors) = symmetric_eigen(&block);
+    let mut out = v;
+    for k in 0..3 {
+        if values[k].is_nan() || values[k] < floor * values[2] {
+            let axis = DVec3::from_array(vectors[k]);
+            out -= axis * axis.dot(out);
+        }
+    }
+    out
 }
 
 /// Single-scale ICP of `source_m` onto `target` from `target_from_source_init`: on the CPU (f64
@@ -185,7 +205,7 @@ pub(crate) fn descend(
                 config.min_correspondences
             )));
         }
-        let delta = step(&sums, anchor_m, plane);
+        let delta = step(&sums, anchor_m, plane, config.degenerate_translation_ratio);
         last_sums = Some(sums);
         let next = delta * pose;
         if !next.is_finite() {

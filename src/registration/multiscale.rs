@@ -20,7 +20,7 @@ use crate::kernels::icp_reduce::IcpReducePipeline;
 use crate::{Error, Result};
 
 /// Default reach of the coarse stages, in multiples of their voxel edge (benches/registration_basin.py).
-pub const COARSE_CORRESPONDENCE_PER_VOXEL: f64 = 3.0;
+pub const COARSE_CORRESPONDENCE_PER_VOXEL: f64 = 5.0;
 
 /// Options of [`register`].
 #[derive(Debug, Clone, PartialEq)]
