@@ -30,6 +30,7 @@ pub mod apps;
 pub mod backend;
 pub mod camera;
 pub mod cpu;
+pub mod ekf;
 pub mod error;
 pub mod eval;
 pub mod fusion;
@@ -38,6 +39,7 @@ pub mod gpu;
 pub mod inspect;
 pub mod io;
 pub mod kernels;
+pub mod odometry;
 pub mod project;
 #[cfg(feature = "reference")]
 pub mod reference;

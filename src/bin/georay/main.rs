@@ -9,6 +9,7 @@ mod cmd_inspect;
 mod cmd_intersect;
 mod cmd_lanes;
 mod cmd_lanes_show;
+mod cmd_odometry;
 mod cmd_plots;
 mod cmd_qc;
 mod cmd_register;
@@ -61,6 +62,8 @@ enum Command {
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
     /// trajectories, KITTI calib, images, EXR, project TOML.
     Inspect(cmd_inspect::Args),
+    /// LiDAR(-inertial) odometry of a KITTI-style sequence: trajectory, merged map, per-scan log.
+    Odometry(cmd_odometry::Args),
     /// Trajectory evaluation against ground truth: ATE, RPE, KITTI drift (evo-compatible).
     Eval(cmd_eval::Args),
     /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
@@ -117,6 +120,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd_render::run(args, &device),
         Command::Lanes(args) => cmd_lanes::run(args, &device),
         Command::Eval(args) => cmd_eval::run(args),
+        Command::Odometry(args) => cmd_odometry::run(args),
     };
     match result {
         Ok(()) => ExitCode::from(exit_code::OK),
