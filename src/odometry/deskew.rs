@@ -84,11 +84,12 @@ mod tests {
         let world = DVec3::new(10.0, 3.0, 1.0);
         let seen = mid.inverse().transform_point(world);
         let fixed = deskew(&[seen, world], &[0.05, 0.0], &motion, 0.0).unwrap();
-        assert!((fixed[0] - world).length() < 1e-12 && fixed[1] == world, "{fixed:?}");
+        // The times are f32 (as in the .time files): 0.05 s is off by 7e-10 s.
+        assert!((fixed[0] - world).length() < 1e-6 && fixed[1] == world, "{fixed:?}");
         // About the middle: the point seen then stays; the one seen at the start moves back.
         let about_mid = deskew(&[seen, world], &[0.05, 0.0], &motion, 0.05).unwrap();
-        assert!((about_mid[0] - seen).length() < 1e-12, "{about_mid:?}");
-        assert!((about_mid[1] - mid.inverse().transform_point(world)).length() < 1e-12);
+        assert!((about_mid[0] - seen).length() < 1e-6, "{about_mid:?}");
+        assert!((about_mid[1] - mid.inverse().transform_point(world)).length() < 1e-6);
         assert!(deskew(&[world], &[], &motion, 0.0).is_err());
     }
 }
