@@ -11,6 +11,7 @@ mod cmd_lanes;
 mod cmd_lanes_show;
 mod cmd_merge;
 mod cmd_objects;
+mod cmd_odometry;
 mod cmd_plan;
 mod cmd_plots;
 mod cmd_qc;
@@ -76,6 +77,8 @@ enum Command {
     /// Summarise any supported file: LAS/LAZ, PLY, PCD, KITTI .bin, SBET, TUM/KITTI/EuRoC
     /// trajectories, KITTI calib, images, EXR, project TOML.
     Inspect(cmd_inspect::Args),
+    /// LiDAR(-inertial) odometry of a KITTI-style sequence: trajectory, merged map, per-scan log.
+    Odometry(cmd_odometry::Args),
     /// Trajectory evaluation against ground truth: ATE, RPE, KITTI drift (evo-compatible).
     Eval(cmd_eval::Args),
     /// Report the GPU adapter georay would use, its limits, and which backend `auto` picks.
@@ -137,6 +140,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => cmd_merge::run_merge(args),
         Command::Status(args) => cmd_merge::run_status(args),
         Command::Objects(args) => cmd_objects::run(args, &device),
+        Command::Odometry(args) => cmd_odometry::run(args),
     };
     match result {
         Ok(()) => ExitCode::from(exit_code::OK),
