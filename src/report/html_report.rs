@@ -14,6 +14,7 @@ use super::report_dataset::{dataset_summary, trajectory_quality, DatasetSummary,
 use super::report_figure::Figure;
 use super::report_lanes::{lanes_section, LanesSection};
 use super::report_maps::{write_maps, MapNumbers};
+use super::report_odometry::{odometry_section, OdometrySection};
 use super::report_outputs::{colorization_coverage, evaluation_section, ColorizationCoverage, EvaluationSection};
 use super::report_plots::{plots_section, PlotsSection};
 use super::report_qc::{calibration_section, CalibrationSection};
@@ -41,6 +42,8 @@ pub struct ReportInputs {
     pub layout: Option<PathBuf>,
     /// The layout's CRS (GeoJSON: WGS84 unless told).
     pub layout_crs: Option<LayoutCrs>,
+    /// A `georay odometry` output folder.
+    pub odometry: Option<PathBuf>,
 }
 
 /// Report settings.
@@ -81,6 +84,7 @@ pub struct Report {
     pub evaluation: Option<EvaluationSection>,
     pub lanes: Option<LanesSection>,
     pub plots: Option<PlotsSection>,
+    pub odometry: Option<OdometrySection>,
 }
 
 impl Report {
@@ -195,6 +199,13 @@ pub fn write_report(
         }
         None => None,
     };
+    let odometry = match &inputs.odometry {
+        Some(dir) => {
+            progress("odometry run");
+            Some(odometry_section(dir, out, &font)?)
+        }
+        None => None,
+    };
     let report = Report {
         georay_version: env!("CARGO_PKG_VERSION").into(),
         device_note,
@@ -203,6 +214,7 @@ pub fn write_report(
         evaluation,
         lanes,
         plots,
+        odometry,
     };
     let value = serde_json::to_value(&report).map_err(|e| Error::InvalidInput(format!("report.json: {e}")))?;
     let json_text =

@@ -1,5 +1,5 @@
 //! The sections of the report page (dataset, trajectory, calibration QC, gallery, colorization,
-//! evaluation, lane ROIs, plots), each written from report.json's value through [`Page`].
+//! evaluation, lane ROIs, plots, odometry), each written from report.json's value through [`Page`].
 
 use serde_json::Value;
 
@@ -239,7 +239,36 @@ fn outputs_sections(p: &mut Page) {
     }
     lanes_section(p);
     plots_section(p);
-    p.push("<h2>Not in this report yet</h2><p class=\"note\">Odometry runs (--odometry) are not accepted yet: the command is still being built.</p>");
+    odometry_section(p);
+}
+
+fn odometry_section(p: &mut Page) {
+    let o = "/odometry";
+    if !p.exists(o) {
+        return;
+    }
+    p.push("<h2>Odometry</h2>");
+    let row = |label: &'static str, field: &str, d: Option<usize>| (label, format!("{o}/{field}"), d);
+    p.kv_table(&[
+        row("folder", "dir", None),
+        row("scans", "scans", Some(0)),
+        row("accepted", "accepted", Some(0)),
+        row("rejected", "rejected", Some(0)),
+        row("skipped", "skipped", Some(0)),
+        row("deskewed", "deskewed", Some(0)),
+        row("predicted by the IMU", "predicted_by_imu", Some(0)),
+        row("predicted by constant velocity", "predicted_by_constant_velocity", Some(0)),
+        row("degenerate registrations", "degenerate", Some(0)),
+        row("not converged", "not_converged", Some(0)),
+        row("path length, m", "path_length_m", Some(2)),
+        row("median fitness", "median_fitness", Some(3)),
+        row("min fitness", "min_fitness", Some(3)),
+        row("median inlier RMSE, m", "median_inlier_rmse_m", Some(4)),
+        row("max inlier RMSE, m", "max_inlier_rmse_m", Some(4)),
+    ]);
+    let notes = [("scan", "scan", Some(0)), ("status", "status", None), ("reason", "reason", None)];
+    p.list_table(&format!("{o}/notes"), &notes, super::report_odometry::REASONS_LISTED);
+    p.figures(&format!("{o}/figures"));
 }
 
 fn lanes_section(p: &mut Page) {

@@ -23,6 +23,7 @@ pub mod report_dataset;
 pub mod report_figure;
 pub mod report_lanes;
 pub mod report_maps;
+pub mod report_odometry;
 pub mod report_outputs;
 pub mod report_plots;
 pub mod report_qc;

@@ -61,6 +61,7 @@ mod report_accuracy;
 mod report_apps;
 mod report_browser;
 mod report_cli;
+mod report_odometry;
 mod shader_validation;
 mod shard_plan;
 mod sim_sequence;

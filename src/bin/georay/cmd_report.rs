@@ -38,6 +38,10 @@ pub struct Args {
     /// EPSG code of the layout's coordinates (4326: WGS84 lon/lat, GeoJSON's default).
     #[arg(long, requires = "layout")]
     layout_epsg: Option<u16>,
+    /// A `georay odometry` output folder: scans per status, rejection reasons, fitness and RMSE,
+    /// the path and the motion per scan.
+    #[arg(long)]
+    odometry: Option<PathBuf>,
     /// Points drawn in a top view at most (the density map counts every point).
     #[arg(long, default_value_t = 2_000_000)]
     max_points_drawn: usize,
@@ -54,6 +58,7 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         colorized: args.colorized.clone(),
         eval_json: args.eval_json.clone(),
         rois: args.rois.clone(),
+        odometry: args.odometry.clone(),
         layout: args.layout.clone(),
         layout_crs: args.layout_epsg.map(|code| match code {
             4326 => georay::apps::plots::layout::LayoutCrs::Wgs84,
