@@ -9,6 +9,8 @@ started=$(date +%s)
 bash scripts/ensure_vulkan.sh   # render_points needs a wgpu adapter (lavapipe will do)
 export GEORAY_DATA="${GEORAY_DATA:-$(pwd)/../shared/data}"
 [ -d "$GEORAY_DATA" ] || unset GEORAY_DATA
+# Absolute: pytest runs from python/, and CI passes a relative ../shared/data.
+if [ -n "${GEORAY_DATA:-}" ]; then GEORAY_DATA="$(cd "$GEORAY_DATA" && pwd)"; export GEORAY_DATA; fi
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   export XDG_RUNTIME_DIR="${TMPDIR:-/tmp}/georay-xdg-$(id -u)"
   mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
