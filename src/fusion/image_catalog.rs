@@ -72,6 +72,9 @@ enum Purpose {
     Geometry,
     /// Poses and masks (each camera's read before its images); each skipped image warned by name.
     Colorize,
+    /// Poses from the timestamp files alone: the image files need not exist (planning from a
+    /// trajectory before, or without, the images); skipped images counted as for `Geometry`.
+    Stamps,
 }
 
 fn cell_of(point: DVec3) -> [i64; 3] {
@@ -85,6 +88,12 @@ impl ImageCatalog {
     /// errors: corridors often start recording before the trajectory does.
     pub fn from_project(project: &Project, trajectory: &Trajectory) -> Result<Self> {
         Self::build(project, trajectory, Purpose::Geometry)
+    }
+
+    /// [`Self::from_project`] from the cameras' timestamp files alone, without checking that the
+    /// image files exist (a corridor planned from its trajectory and image stamps).
+    pub fn from_timestamps(project: &Project, trajectory: &Trajectory) -> Result<Self> {
+        Self::build(project, trajectory, Purpose::Stamps)
     }
 
     /// [`Self::from_project`] plus each camera's mask; each image outside the trajectory is warned
@@ -125,9 +134,13 @@ impl ImageCatalog {
             let camera = camera_from_spec(&spec.name, &spec.model)?;
             let mask = match purpose {
                 Purpose::Colorize => spec.mask.as_deref().map(|p| read_mask(p, &camera)).transpose()?,
-                Purpose::Geometry => None,
+                Purpose::Geometry | Purpose::Stamps => None,
             };
-            for entry in spec.read_image_times()? {
+            let times = match purpose {
+                Purpose::Stamps => crate::project::read_image_times(&spec.timestamps)?,
+                Purpose::Geometry | Purpose::Colorize => spec.read_image_times()?,
+            };
+            for entry in times {
                 match image_camera_from_world(trajectory, spec, entry.time_s) {
                     Ok(camera_from_world) => images.push(CatalogImage {
                         camera_index,
@@ -148,7 +161,7 @@ impl ImageCatalog {
             }
             cameras.push(CatalogCamera { name: spec.name.clone(), camera, images_dir: spec.images.clone(), mask });
         }
-        if purpose == Purpose::Geometry && outside > 0 {
+        if purpose != Purpose::Colorize && outside > 0 {
             tracing::warn!(unposed_images = outside, "images outside the trajectory span were left out");
         }
         Self::new(cameras, images, outside)

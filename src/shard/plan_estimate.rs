@@ -11,11 +11,10 @@ use super::assign::{balance, predicted_cpu_s, CPU_S_PER_PIXEL, CPU_S_PER_POINT_C
 use super::plan_file::Cost;
 use super::plan_make::{tile_images, PlanOptions};
 use super::plan_tiles::Stations;
-use crate::fusion::image_catalog::{CatalogCamera, CatalogImage, ImageCatalog};
-use crate::fusion::sensors::{camera_from_spec, image_camera_from_world, project_trajectory};
+use crate::fusion::image_catalog::ImageCatalog;
+use crate::fusion::sensors::project_trajectory;
 use crate::io::write_bytes_atomically;
 use crate::project::Project;
-use crate::trajectory::Trajectory;
 use crate::{Error, Result};
 
 /// GPU seconds per coloured point for projection, depth splats and visibility sampling on a
@@ -78,7 +77,7 @@ pub fn estimate_plan(project_path: &Path, options: &PlanOptions, points_per_s: f
     }
     let project = Project::load(project_path)?;
     let trajectory = project_trajectory(&project)?;
-    let catalog = stamped_catalog(&project, &trajectory)?;
+    let catalog = ImageCatalog::from_timestamps(&project, &trajectory)?;
     let stations = Stations::new(&trajectory)?;
     let (tw, ow) = (options.colorize.time_window_s, options.colorize.occluder_window_s);
     let n_tiles = ((stations.length_m() / options.tile_m).ceil() as usize).max(1);
@@ -152,28 +151,4 @@ pub fn estimate_plan(project_path: &Path, options: &PlanOptions, points_per_s: f
     let text = serde_json::to_string_pretty(&plan).map_err(|e| Error::InvalidInput(e.to_string()))?;
     write_bytes_atomically(out, text.as_bytes())?;
     Ok(plan)
-}
-
-/// The project's images posed from their timestamps alone (the image files need not exist).
-fn stamped_catalog(project: &Project, trajectory: &Trajectory) -> Result<ImageCatalog> {
-    let (mut cameras, mut images, mut outside) = (Vec::new(), Vec::new(), 0);
-    for (camera_index, spec) in project.cameras.iter().enumerate() {
-        let camera = camera_from_spec(&spec.name, &spec.model)?;
-        for entry in crate::project::read_image_times(&spec.timestamps)? {
-            match image_camera_from_world(trajectory, spec, entry.time_s) {
-                Ok(camera_from_world) => images.push(CatalogImage {
-                    camera_index,
-                    center_in_world: camera_from_world.inverse().translation,
-                    trajectory_time_s: entry.time_s + spec.clock_offset_s,
-                    camera_time_s: entry.time_s,
-                    image: entry.image,
-                    camera_from_world,
-                }),
-                Err(Error::TimeOutOfRange { .. }) => outside += 1,
-                Err(e) => return Err(e),
-            }
-        }
-        cameras.push(CatalogCamera { name: spec.name.clone(), camera, images_dir: spec.images.clone(), mask: None });
-    }
-    ImageCatalog::new(cameras, images, outside)
 }
