@@ -45,6 +45,9 @@ pub enum Error {
     /// A GPU operation failed.
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// A chart could not be drawn (the plotting crate refused it; not bad input).
+    #[error("chart: {0}")]
+    Chart(String),
 }
 
 /// Result with the crate's [`Error`].

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::chart::{LineChart, Series, GREY, PALETTE};
-use super::draw::{font, save_png};
+use super::draw::save_png;
 use crate::eval::{kitti_metric, Evaluation, GravityAxis, PoseMatrix};
 use crate::Result;
 
@@ -47,7 +47,6 @@ fn distances_m(poses: &[PoseMatrix]) -> Vec<f64> {
 /// Write the plots of `evaluation` as `DIR/<stem>_<plot>.png`; returns the files written. The
 /// KITTI drift plot is written when the reference path reaches the shortest segment (100 m).
 pub fn write_eval_plots(dir: &Path, stem: &str, evaluation: &Evaluation, gravity: GravityAxis) -> Result<Vec<PathBuf>> {
-    let font = font()?;
     let reference = &evaluation.associated.reference;
     let aligned = &evaluation.aligned_estimate;
     let unit = evaluation.summary.ape.unit;
@@ -128,7 +127,7 @@ pub fn write_eval_plots(dir: &Path, stem: &str, evaluation: &Evaluation, gravity
     let mut written = Vec::new();
     for (name, c) in charts {
         let path = dir.join(format!("{stem}_{name}.png"));
-        save_png(&path, &c.draw(&font))?;
+        save_png(&path, &c.draw()?)?;
         written.push(path);
     }
     Ok(written)

@@ -145,8 +145,8 @@ pub fn write_report(
         let files: Vec<PathBuf> = project.lidars.iter().flat_map(|l| l.paths.iter().cloned()).collect();
         let (maps, map_figures) = write_maps(ctx, &files, &trajectory, out, &stem, options.max_points_drawn)?;
         progress(&format!("{}: trajectory quality", path.display()));
-        let (quality, trajectory_figures) = trajectory_quality(&trajectory, out, &stem, &font)?;
-        let accuracy = sbet_accuracy(&project, out, &stem, &font)?;
+        let (quality, trajectory_figures) = trajectory_quality(&trajectory, out, &stem)?;
+        let accuracy = sbet_accuracy(&project, out, &stem)?;
         let accuracy_note = accuracy.is_none().then(|| {
             "no accuracy file: name it with [trajectory] accuracy_path, or put the Applanix smrmsg*.out beside the \
              trajectory file"
@@ -202,7 +202,7 @@ pub fn write_report(
     let odometry = match &inputs.odometry {
         Some(dir) => {
             progress("odometry run");
-            Some(odometry_section(dir, out, &font)?)
+            Some(odometry_section(dir, out)?)
         }
         None => None,
     };

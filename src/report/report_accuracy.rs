@@ -70,12 +70,7 @@ pub fn accuracy_file(project: &Project) -> Option<PathBuf> {
 
 /// The accuracy summary of `project` with its chart in `out/figures/<stem>_accuracy.png`, or None
 /// when the project has no accuracy file. A file that is there but unreadable is an error.
-pub fn sbet_accuracy(
-    project: &Project,
-    out: &Path,
-    stem: &str,
-    font: &georay_render::overlay::Font,
-) -> Result<Option<SbetAccuracy>> {
+pub fn sbet_accuracy(project: &Project, out: &Path, stem: &str) -> Result<Option<SbetAccuracy>> {
     let Some(path) = accuracy_file(project) else { return Ok(None) };
     let records = read_smrmsg(&path)?;
     let spread = |f: fn(&SmrmsgRecord) -> f64| Spread::of(records.iter().map(f));
@@ -101,7 +96,7 @@ pub fn sbet_accuracy(
         height_px: 360,
     };
     let file = format!("figures/{stem}_accuracy.png");
-    let image = chart.draw(font);
+    let image = chart.draw()?;
     save_png(&out.join(&file), &image)?;
     let caption = format!(
         "Position RMS of the trajectory's accuracy file ({} records over {:.1} s): horizontal median {:.3} m, p95 \

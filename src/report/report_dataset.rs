@@ -152,12 +152,7 @@ fn range_deg(values: &[f64]) -> [f64; 2] {
 }
 
 /// Trajectory quality plus its two charts (speed, attitude over time) written into `dir`.
-pub fn trajectory_quality(
-    trajectory: &Trajectory,
-    dir: &Path,
-    stem: &str,
-    font: &georay_render::overlay::Font,
-) -> Result<(TrajectoryQuality, Vec<Figure>)> {
+pub fn trajectory_quality(trajectory: &Trajectory, dir: &Path, stem: &str) -> Result<(TrajectoryQuality, Vec<Figure>)> {
     let times = trajectory.times_s();
     let poses = trajectory.poses();
     let mut intervals: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
@@ -239,7 +234,7 @@ pub fn trajectory_quality(
         "Attitude over time: roll {r0:.2} to {r1:.2} deg, pitch {p0:.2} to {p1:.2} deg, heading {h0:.2} to {h1:.2} deg."
     );
     for (name, c, caption) in [("speed", speed_chart, speed_caption), ("attitude", attitude_chart, attitude_caption)] {
-        let image = c.draw(font);
+        let image = c.draw()?;
         let file = format!("figures/{stem}_{name}.png");
         save_png(&dir.join(&file), &image)?;
         figures.push(Figure::new(&file, caption, &image));

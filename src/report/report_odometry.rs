@@ -54,7 +54,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 }
 
 /// Read `dir` (a `georay odometry` output) and draw its charts under `out/figures/`.
-pub fn odometry_section(dir: &Path, out: &Path, font: &georay_render::overlay::Font) -> Result<OdometrySection> {
+pub fn odometry_section(dir: &Path, out: &Path) -> Result<OdometrySection> {
     let log = dir.join("scans.jsonl");
     let text = std::fs::read_to_string(&log).map_err(|e| Error::io(&log, e))?;
     let mut records = Vec::new();
@@ -106,17 +106,11 @@ pub fn odometry_section(dir: &Path, out: &Path, font: &georay_render::overlay::F
         notes,
         figures: Vec::new(),
     };
-    section.figures = charts(&records, positions, &section, out, font)?;
+    section.figures = charts(&records, positions, &section, out)?;
     Ok(section)
 }
 
-fn charts(
-    records: &[Value],
-    positions: Vec<[f64; 2]>,
-    s: &OdometrySection,
-    out: &Path,
-    font: &georay_render::overlay::Font,
-) -> Result<Vec<Figure>> {
+fn charts(records: &[Value], positions: Vec<[f64; 2]>, s: &OdometrySection, out: &Path) -> Result<Vec<Figure>> {
     let per_scan = |field: &str, sub: Option<&str>| -> Vec<[f64; 2]> {
         records
             .iter()
@@ -189,7 +183,7 @@ fn charts(
     let mut figures = Vec::new();
     for (name, chart, caption) in drawn {
         let file = format!("figures/{name}.png");
-        let image = chart.draw(font);
+        let image = chart.draw()?;
         save_png(&out.join(&file), &image)?;
         figures.push(Figure::new(&file, caption, &image));
     }

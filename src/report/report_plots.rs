@@ -178,7 +178,7 @@ fn height_chart(stats: &[DatasetStats], dir: &Path, out: &Path) -> Result<Figure
         width_px: 1000,
         height_px: 420,
     };
-    let image = chart.draw(&super::draw::font()?);
+    let image = chart.draw()?;
     let png = dir.join("canopy_height_p95.png");
     save_png(&png, &image)?;
     let means: Vec<String> = stats

@@ -161,8 +161,7 @@ fn trajectory_gaps_are_found() {
     let trajectory = Trajectory::new(times, poses).unwrap();
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("figures")).unwrap();
-    let font = georay::report::draw::font().unwrap();
-    let (q, figs) = trajectory_quality(&trajectory, dir.path(), "t", &font).unwrap();
+    let (q, figs) = trajectory_quality(&trajectory, dir.path(), "t").unwrap();
     assert_eq!(q.gaps, 1, "{q:?}");
     assert!((q.largest_gap_s - 1.5).abs() < 1e-9 && (q.gap_list[0].start_s - 2.0).abs() < 1e-9, "{q:?}");
     assert!((q.mean_speed_mps - 2.0).abs() < 1e-9 && (q.max_speed_mps - 2.0).abs() < 1e-9, "{q:?}");

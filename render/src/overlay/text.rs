@@ -18,6 +18,12 @@ pub struct Font {
 }
 
 impl Font {
+    /// The shipped DejaVu Sans as TrueType bytes (for other rasterisers, e.g. a plotting crate's
+    /// font registry), so every picture georay writes uses the one compiled-in face.
+    pub fn dejavu_sans_ttf() -> &'static [u8] {
+        DEJAVU_SANS
+    }
+
     /// The shipped DejaVu Sans.
     pub fn dejavu_sans() -> Result<Self> {
         FontRef::try_from_slice(DEJAVU_SANS)
