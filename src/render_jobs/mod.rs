@@ -6,4 +6,4 @@ pub mod run;
 pub mod views;
 
 pub use job_file::{RenderJob, ViewSpec};
-pub use run::{run_render_job, RenderSummary};
+pub use run::{render_views, run_render_job, RenderSummary};

@@ -72,11 +72,32 @@ pub fn run_render_job(
         points_drawn: 0,
         written: Vec::new(),
     };
-    for batch in batches(&todo, &files)? {
+    let (points_drawn, written) = render_views(ctx, &renderer, &catalog, &files, &todo, out, progress)?;
+    summary.rendered = written.len();
+    summary.points_drawn = points_drawn;
+    summary.written = written;
+    Ok(summary)
+}
+
+/// Render `todo` (in order) into `out` from the points of `files`, batch by batch (one streaming
+/// pass each), every PNG written atomically; `progress(done, total)` after each view. Returns the
+/// points drawn and the files written. The one drawing path of `georay render` and of run-shard's
+/// tile views, so both write the same bytes for a view.
+pub fn render_views(
+    ctx: &GpuContext,
+    renderer: &PointCloudRenderer,
+    catalog: &ImageCatalog,
+    files: &[PathBuf],
+    todo: &[&PlannedView],
+    out: &Path,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(u64, Vec<PathBuf>)> {
+    let (mut points_drawn, mut written) = (0u64, Vec::new());
+    for batch in batches(todo, files)? {
         let batch = batch.as_slice();
         let mut regions: Vec<Vec<DVec3>> = vec![Vec::new(); batch.len()];
         if batch.iter().any(|v| !matches!(v.camera, ViewCamera::Overlay { .. })) {
-            for f in &files {
+            for f in files {
                 let mut reader = open_point_cloud(f)?;
                 while let Some(chunk) = reader.next_chunk(CHUNK_POINTS)? {
                     for &p in &chunk.positions_m {
@@ -95,7 +116,7 @@ pub fn run_render_job(
                 ViewCamera::Overlay { image_index, window_s } => {
                     let image = &catalog.images[image_index];
                     let camera = &catalog.cameras[image.camera_index];
-                    let near = read_positions_near_time(&files, image.trajectory_time_s, window_s)?;
+                    let near = read_positions_near_time(files, image.trajectory_time_s, window_s)?;
                     let projected = project_world_points(None, &camera.camera, &image.camera_from_world, &near)?;
                     let mut picture = load_image(&camera.images_dir.join(&image.image), 1.0)?;
                     let n = draw_depth_dots(&mut picture, &projected, 2.0, 50.0, 2);
@@ -103,18 +124,17 @@ pub fn run_render_job(
                     n as u64
                 }
                 camera => {
-                    let image = render_points(ctx, &renderer, view, camera, &points)?;
+                    let image = render_points(ctx, renderer, view, camera, &points)?;
                     save_png(&path, &image)?;
                     points.len() as u64
                 }
             };
-            summary.points_drawn += drawn;
-            summary.rendered += 1;
-            summary.written.push(path);
-            progress(summary.rendered, todo.len());
+            points_drawn += drawn;
+            written.push(path);
+            progress(written.len(), todo.len());
         }
     }
-    Ok(summary)
+    Ok((points_drawn, written))
 }
 
 /// `views` grouped in order into batches of at most [`BATCH_VIEWS`] views and

@@ -11,10 +11,11 @@ pub mod plan_make;
 pub mod plan_tiles;
 pub mod run_shard;
 pub mod status;
+pub mod tile_views;
 
 pub use merge::{merge_plan, MergeSummary};
 pub use plan_estimate::{estimate_plan, PaperPlan};
 pub use plan_file::{LoadedPlan, Plan, Tile};
 pub use plan_make::{make_plan, PlanOptions};
-pub use run_shard::{run_shard, ShardSummary};
+pub use run_shard::{run_shard, run_shard_with_views, ShardSummary};
 pub use status::{plan_status, PlanStatus};

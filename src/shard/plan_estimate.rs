@@ -17,9 +17,6 @@ use crate::io::write_bytes_atomically;
 use crate::project::Project;
 use crate::{Error, Result};
 
-/// GPU seconds per coloured point for projection, depth splats and visibility sampling on a
-/// data-centre GPU: an assumption (no GPU was available to measure it), 50x the CPU twins on 2 cores.
-pub const GPU_S_PER_POINT_COLORED: f64 = CPU_S_PER_POINT_COLORED / 50.0;
 /// Bytes per point of the LAZ input (the simulated VLP-16 corridor: 9.7 bytes a point).
 pub const LAZ_BYTES_PER_POINT: f64 = 9.7;
 /// Bytes per pixel of the PNG images (the simulated corridor: ~1.2).
@@ -57,8 +54,14 @@ pub struct PaperPlan {
     pub cpu_hours_colorize: f64,
     /// All on CPUs (the rayon twins).
     pub cpu_hours_total: f64,
-    /// With GPUs: colour stage on the GPU, decoding on the CPU.
-    pub gpu_hours: f64,
+    /// With GPUs: colour stage on the GPU at the measured `gpu_s_per_point_colored`; None when no
+    /// GPU measurement was given (no factor is assumed).
+    pub gpu_hours: Option<f64>,
+    /// GPU seconds per coloured point the GPU-hours use (measured on a GPU: a sample tile's
+    /// `elapsed_s / points_colored` from `georay run-shard --backend gpu`).
+    pub gpu_s_per_point_colored: Option<f64>,
+    /// With GPUs, what stays on the CPUs (LAZ and image decode): a lower bound of the CPU-hours
+    /// whatever the GPU.
     pub cpu_hours_with_gpu: f64,
     /// Slowest task, hours (the wall time with every task running at once on 2-core workers).
     pub makespan_hours: f64,
@@ -71,9 +74,19 @@ pub struct PaperPlan {
 }
 
 /// Plan `project_path`'s corridor on paper at `points_per_s`, write it to `out` and return it.
-pub fn estimate_plan(project_path: &Path, options: &PlanOptions, points_per_s: f64, out: &Path) -> Result<PaperPlan> {
+/// `gpu_s_per_point_colored`: a GPU measurement of the colour stage (None: GPU-hours unknown).
+pub fn estimate_plan(
+    project_path: &Path,
+    options: &PlanOptions,
+    points_per_s: f64,
+    gpu_s_per_point_colored: Option<f64>,
+    out: &Path,
+) -> Result<PaperPlan> {
     if !(points_per_s.is_finite() && points_per_s > 0.0 && options.tile_m > 0.0 && options.buffer_m >= 0.0) {
         return Err(Error::InvalidInput("--estimate-points-per-s and --tile-m must be > 0, --buffer-m >= 0".into()));
+    }
+    if gpu_s_per_point_colored.is_some_and(|s| !(s.is_finite() && s > 0.0)) {
+        return Err(Error::InvalidInput("--gpu-s-per-point must be > 0 (finite)".into()));
     }
     let project = Project::load(project_path)?;
     let trajectory = project_trajectory(&project)?;
@@ -138,7 +151,8 @@ pub fn estimate_plan(project_path: &Path, options: &PlanOptions, points_per_s: f
         cpu_hours_image_decode: image,
         cpu_hours_colorize: color,
         cpu_hours_total: decode + image + color,
-        gpu_hours: h(totals.points as f64 * GPU_S_PER_POINT_COLORED),
+        gpu_hours: gpu_s_per_point_colored.map(|s| h(totals.points as f64 * s)),
+        gpu_s_per_point_colored,
         cpu_hours_with_gpu: decode + image,
         makespan_hours: h(makespan_s) / 2.0,
         merge_hours: h(totals.points as f64 * MERGE_S_PER_POINT),

@@ -36,6 +36,19 @@ pub struct Plan {
     pub tasks: Vec<Vec<u32>>,
     /// Sums over the tiles.
     pub totals: Cost,
+    /// The render job whose views run-shard renders with the tiles (`georay plan --views`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub views: Option<PlanViews>,
+}
+
+/// The render job a plan carries (`georay plan --views`): its file (absolute) and the SHA-256 of
+/// its bytes when planned.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanViews {
+    pub job: PathBuf,
+    pub sha256: String,
+    /// Views in the job (every one is in exactly one tile's `views`).
+    pub count: usize,
 }
 
 /// One input file (or image listing) as planned.
@@ -71,6 +84,9 @@ pub struct Tile {
     /// Catalogue ids of the images whose time window and frustum touch the tile.
     pub images: Vec<u32>,
     pub cost: Cost,
+    /// Names of the render job's views this tile renders (`georay plan --views`), in job order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub views: Vec<String>,
 }
 
 /// A cost estimate: points coloured and read, images and pixels decoded, predicted CPU seconds.
@@ -140,6 +156,11 @@ impl LoadedPlan {
     /// The colorized points of tile `id`.
     pub fn tile_output(&self, id: u32) -> PathBuf {
         self.tiles_dir().join(format!("tile_{id:05}.laz"))
+    }
+
+    /// The tiles' rendered views (`georay plan --views`), named as `georay render` names them.
+    pub fn views_dir(&self) -> PathBuf {
+        self.tiles_dir().join("views")
     }
 
     /// The done marker of tile `id`.

@@ -10,6 +10,7 @@ use super::assign::{balance, predicted_cpu_s};
 use super::fingerprint::range_sha256;
 use super::plan_file::{input_hashes, Cost, Plan, Tile, PLAN_FORMAT};
 use super::plan_tiles::{box_samples, Stations};
+use super::tile_views::assign_views;
 use crate::fusion::colorize::{check_options, ColorizeOptions};
 use crate::fusion::image_catalog::ImageCatalog;
 use crate::fusion::sensors::project_trajectory;
@@ -37,6 +38,9 @@ pub struct PlanOptions {
     pub colorize: ColorizeOptions,
     /// Spacing of the box samples an image's frustum is tested with, metres.
     pub frustum_step_m: f64,
+    /// A render job (`georay render`'s TOML, drawing this project) whose views run-shard renders
+    /// with the tiles, each view with the tile nearest its anchor.
+    pub views: Option<PathBuf>,
 }
 
 impl Default for PlanOptions {
@@ -48,6 +52,7 @@ impl Default for PlanOptions {
             input: None,
             colorize: ColorizeOptions::default(),
             frustum_step_m: 5.0,
+            views: None,
         }
     }
 }
@@ -83,7 +88,11 @@ pub fn make_plan(project_path: &Path, options: &PlanOptions, out: &Path) -> Resu
     let catalog = ImageCatalog::for_colorize(&project, &trajectory)?;
     let stations = Stations::new(&trajectory)?;
     let index = las_chunk_index(&input)?;
-    let tiles = cut_tiles(&stations, &index, &catalog, options)?;
+    let mut tiles = cut_tiles(&stations, &index, &catalog, options)?;
+    let views = match &options.views {
+        Some(job) => Some(assign_views(job, &project_path, &mut tiles)?),
+        None => None,
+    };
     let task_count = options.tasks.unwrap_or(tiles.len().max(1));
     if task_count > tiles.len() {
         return Err(Error::InvalidInput(format!(
@@ -109,6 +118,7 @@ pub fn make_plan(project_path: &Path, options: &PlanOptions, out: &Path) -> Resu
         tasks: balance(&costs, task_count),
         tiles,
         totals,
+        views,
     };
     let text = serde_json::to_string_pretty(&plan).map_err(|e| Error::InvalidInput(e.to_string()))?;
     write_bytes_atomically(out, text.as_bytes())?;
@@ -181,6 +191,7 @@ fn cut_tiles(stations: &Stations, index: &LasChunkIndex, catalog: &ImageCatalog,
                 predicted_cpu_s: predicted_cpu_s(points, points_read, pixels),
             },
             images,
+            views: Vec::new(),
         });
     }
     Ok(tiles)

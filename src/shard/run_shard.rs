@@ -2,7 +2,8 @@
 //! points plus context read from the input (seeking with the LAZ chunk table), coloured by the
 //! colorize engine, written atomically as `tile_NNNNN.laz`, then a done marker carrying the plan's
 //! SHA-256 and the output's. A tile whose marker matches is skipped, so reruns resume and a task
-//! killed midway and run again gives the same bytes.
+//! killed midway and run again gives the same bytes. A plan made with views (`georay plan --views`)
+//! renders each tile's views too (into `<plan stem>.tiles/views/`, recorded in its marker).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -11,10 +12,11 @@ use serde::{Deserialize, Serialize};
 
 use super::fingerprint::file_sha256;
 use super::plan_file::{LoadedPlan, Tile};
+use super::tile_views::{views_intact, TileViewRenderer, ViewDone};
 use crate::fusion::colorize::{colorize_stream, colorize_write_options, StreamChunk};
 use crate::fusion::image_catalog::ImageCatalog;
 use crate::fusion::sensors::project_trajectory;
-use crate::gpu::ResolvedBackend;
+use crate::gpu::{GpuContext, ResolvedBackend};
 use crate::io::{write_bytes_atomically, LasReader, LasWriter, PointChunk};
 use crate::project::Project;
 use crate::{Error, Result};
@@ -36,6 +38,9 @@ pub struct TileDone {
     pub elapsed_s: f64,
     /// Peak resident memory of the task process when the tile finished (VmHWM), MiB.
     pub peak_rss_mib: f64,
+    /// The tile's rendered views (in `<plan stem>.tiles/views/`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub views: Vec<ViewDone>,
 }
 
 /// What a run did.
@@ -56,10 +61,15 @@ pub fn valid_marker(plan: &LoadedPlan, id: u32) -> Option<TileDone> {
     let text = std::fs::read(plan.tile_marker(id)).ok()?;
     let done: TileDone = serde_json::from_slice(&text).ok()?;
     let out = plan.tile_output(id);
-    let ok = done.tile == id && done.plan_sha256 == plan.sha256 && {
-        let (sha, len) = file_sha256(&out).ok()?;
-        sha == done.output_sha256 && len == done.output_bytes
-    };
+    let views_wanted = plan.plan.tiles.get(id as usize).map_or(0, |t| t.views.len());
+    let ok = done.tile == id
+        && done.plan_sha256 == plan.sha256
+        && {
+            let (sha, len) = file_sha256(&out).ok()?;
+            sha == done.output_sha256 && len == done.output_bytes
+        }
+        && done.views.len() == views_wanted
+        && views_intact(&plan.views_dir(), &done.views);
     ok.then_some(done)
 }
 
@@ -73,11 +83,23 @@ pub fn peak_rss_mib() -> f64 {
     kib.unwrap_or(0.0) / 1024.0
 }
 
-/// Run task `task` of `plan` (its tiles in order); `progress(tiles_done, tiles)` after each.
+/// Run task `task` of `plan` (its tiles in order); `progress(tiles_done, tiles)` after each. A
+/// plan with views needs [`run_shard_with_views`].
 pub fn run_shard(
     plan: &LoadedPlan,
     task: u32,
     backend: ResolvedBackend,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<ShardSummary> {
+    run_shard_with_views(plan, task, backend, None, progress)
+}
+
+/// [`run_shard`], rendering the tiles' views (when the plan has them) on `gpu`.
+pub fn run_shard_with_views(
+    plan: &LoadedPlan,
+    task: u32,
+    backend: ResolvedBackend,
+    gpu: Option<&GpuContext>,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ShardSummary> {
     let started = Instant::now();
@@ -95,6 +117,18 @@ pub fn run_shard(
     plan.verify_inputs(&catalog)?;
     let dir = plan.tiles_dir();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let wants_views = ids.iter().any(|&id| plan.plan.tiles.get(id as usize).is_some_and(|t| !t.views.is_empty()));
+    let views = match (&plan.plan.views, gpu) {
+        (Some(spec), Some(ctx)) if wants_views => Some(TileViewRenderer::new(plan, spec, ctx)?),
+        (Some(spec), None) if wants_views => {
+            return Err(Error::InvalidInput(format!(
+                "{} asks for the views of {}: rendering them needs a GPU context (wgpu adapter)",
+                plan.path.display(),
+                spec.job.display()
+            )))
+        }
+        _ => None,
+    };
     let mut summary = ShardSummary {
         task,
         tasks,
@@ -108,7 +142,7 @@ pub fn run_shard(
             summary.skipped_done.push(id);
         } else {
             let tile = plan.plan.tiles.get(id as usize).ok_or_else(|| Error::InvalidInput(format!("no tile {id}")))?;
-            run_tile(plan, &project, tile, backend)?;
+            run_tile(plan, &project, tile, backend, views.as_ref())?;
             summary.colorized.push(id);
         }
         progress(n + 1, ids.len());
@@ -118,7 +152,13 @@ pub fn run_shard(
 }
 
 /// Colorize one tile and write its output and marker.
-fn run_tile(plan: &LoadedPlan, project: &Project, tile: &Tile, backend: ResolvedBackend) -> Result<TileDone> {
+fn run_tile(
+    plan: &LoadedPlan,
+    project: &Project,
+    tile: &Tile,
+    backend: ResolvedBackend,
+    views: Option<&TileViewRenderer>,
+) -> Result<TileDone> {
     let started = Instant::now();
     plan.verify_tile_bytes(tile)?;
     let input = &plan.plan.input;
@@ -161,6 +201,10 @@ fn run_tile(plan: &LoadedPlan, project: &Project, tile: &Tile, backend: Resolved
     }
     writer.finish()?;
     let (output_sha256, output_bytes) = file_sha256(&out)?;
+    let views = match views {
+        Some(renderer) if !tile.views.is_empty() => renderer.render(tile, &plan.views_dir())?,
+        _ => Vec::new(),
+    };
     let done = TileDone {
         tile: tile.id,
         plan_sha256: plan.sha256.clone(),
@@ -174,6 +218,7 @@ fn run_tile(plan: &LoadedPlan, project: &Project, tile: &Tile, backend: Resolved
         backend: colored.backend.clone(),
         elapsed_s: started.elapsed().as_secs_f64(),
         peak_rss_mib: peak_rss_mib(),
+        views,
     };
     let text = serde_json::to_string_pretty(&done).map_err(|e| Error::InvalidInput(e.to_string()))?;
     write_bytes_atomically(&plan.tile_marker(tile.id), text.as_bytes())?;

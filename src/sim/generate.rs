@@ -100,12 +100,12 @@ pub fn generate(cfg: &SimConfig, out_dir: &Path, progress: &mut dyn FnMut(&str))
     super::truth::write_ground_truth(&world, cfg, out_dir, &mut files)?;
     if cfg.scene == super::config::SceneKind::Corridor {
         // A file beside the others, left out of index.json's list so every earlier output stays
-        // byte for byte what it was.
+        // byte for byte what it was. A stretch measures and detects in its own images only.
         let times: Vec<Vec<f64>> = world.cameras.iter().map(|c| image_times(&world, c)).collect();
-        let check_points = super::check_points::simulate_check_points(&world, cfg.seed, out_dir, &times)?;
+        let check_points = super::check_points::simulate_check_points(&world, cfg.seed, out_dir, &times, keep)?;
         check_points.write_json(&out_dir.join("check_points.json"))?;
         // detections/ and ground_truth/object_map_truth.json: also left out of index.json.
-        super::object_detections::write_simulated_detections(&world, cfg.seed, out_dir, &times)?;
+        super::object_detections::write_simulated_detections(&world, cfg.seed, out_dir, &times, keep)?;
     }
     let project = super::truth::write_project(&world, cfg, out_dir, &lidar_files)?;
     files.push(project.clone());

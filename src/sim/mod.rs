@@ -38,6 +38,7 @@ pub mod path_layout;
 pub mod path_motion;
 pub mod path_scene;
 pub mod path_source;
+pub mod plane_grid;
 pub mod platform;
 pub mod plots;
 pub mod plots_series;

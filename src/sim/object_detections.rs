@@ -11,8 +11,10 @@ use serde::Serialize;
 
 use super::noise::{gaussian, uniform};
 use super::outputs::write_json;
+use super::plane_grid::PlaneGrid;
 use super::primitives::{Ray, Shape};
 use super::scene::ObjectKind;
+use super::stretch::TimeWindow;
 use super::world::World;
 use crate::objects::classes::Anchor;
 use crate::objects::detections::{Detection, DetectionFile, ImageDetections};
@@ -157,27 +159,45 @@ fn samples(shape: &Shape) -> Vec<DVec3> {
 }
 
 /// Write `detections/detections.json` and `ground_truth/object_map_truth.json` (corridor scenes);
-/// `image_times[c]` are camera c's capture times.
+/// `image_times[c]` are camera c's capture times, of which the images `keep` holds are detected.
 pub fn write_simulated_detections(
     world: &World,
     seed: u64,
     out_dir: &Path,
     image_times: &[Vec<f64>],
+    keep: TimeWindow,
 ) -> Result<ObjectMapTruth> {
     let model = DetectorModel::default();
     let seed = seed ^ DETECTIONS_SEED_XOR;
     let mut truth = truth_objects(world);
     let all_samples: Vec<Vec<DVec3>> =
         truth.iter().map(|t| t.shapes.iter().flat_map(|(_, s)| samples(s)).collect()).collect();
+    // An object is detected only when every sample projects, so only when one (the first) is
+    // within the camera's range: objects whose samples all lie beyond it are never looked at
+    // (the grid holds positions; `reach_m` bounds a sample's distance from its object's position).
+    let reach_m = truth
+        .iter()
+        .zip(&all_samples)
+        .flat_map(|(t, s)| s.iter().map(move |p| p.distance(t.position_m)))
+        .fold(0.0, f64::max);
+    let max_range_m = world.cameras.iter().map(|c| c.camera.max_range_m).fold(0.0, f64::max);
+    let radius_m = max_range_m + reach_m + 1e-3;
+    let grid = radius_m.is_finite().then(|| PlaneGrid::new(radius_m, truth.iter().map(|t| t.position_m.truncate())));
     let (mut images, mut false_positives) = (Vec::new(), 0usize);
     for (ci, cam) in world.cameras.iter().enumerate() {
         let (w, h) = (f64::from(cam.camera.width_px), f64::from(cam.camera.height_px));
-        for (k, &t) in image_times.get(ci).map_or(&[][..], |v| v.as_slice()).iter().enumerate() {
+        let times = image_times.get(ci).map_or(&[][..], |v| v.as_slice());
+        for (k, &t) in times.iter().enumerate().filter(|(_, &t)| keep.contains(t)) {
             let stream = ((ci as u64) << 32) | k as u64;
             let world_from_camera = world.motion.world_from_body(t) * cam.mounting.body_from_sensor();
             let camera_from_world = world_from_camera.inverse();
             let mut detections = Vec::new();
-            for (oi, object) in truth.iter_mut().enumerate() {
+            let near = match &grid {
+                Some(g) => g.near(world_from_camera.translation.truncate(), radius_m),
+                None => (0..truth.len()).collect(),
+            };
+            for oi in near {
+                let object = &mut truth[oi];
                 let depth = camera_from_world.transform_point(object.position_m).z;
                 if !(1.0..=model.max_depth_m).contains(&depth) {
                     continue;

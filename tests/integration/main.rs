@@ -64,6 +64,7 @@ mod report_cli;
 mod report_odometry;
 mod shader_validation;
 mod shard_plan;
+mod shard_views;
 mod sim_sequence;
 mod sim_stretch;
 mod sim_surface_ids;

@@ -51,7 +51,7 @@ fn render(job: &Path, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> serde
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-fn pngs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+pub fn pngs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -54,6 +54,33 @@ fn sim_stretch_equals_the_full_run_in_that_stretch_and_trajectory_only_has_no_po
         assert!(png(&full_dir) == png(&part_dir), "{name} differs");
     }
 
+    // A stretch measures its check points and detections in its own images only.
+    // (detections list every kept image, with or without detections: they must name some.)
+    for (file, must_name) in [("check_points.json", false), ("detections/detections.json", true)] {
+        let value: serde_json::Value = serde_json::from_slice(&std::fs::read(part_dir.join(file)).unwrap()).unwrap();
+        let mut named = 0;
+        let mut stack = vec![&value];
+        while let Some(v) = stack.pop() {
+            match v {
+                serde_json::Value::Object(o) => {
+                    if let (Some(cam), Some(img)) =
+                        (o.get("camera").and_then(|c| c.as_str()), o.get("image").and_then(|i| i.as_str()))
+                    {
+                        assert!(
+                            part_dir.join("cameras").join(cam).join(img).is_file(),
+                            "{file} names {cam}/{img}, not in the stretch"
+                        );
+                        named += 1;
+                    }
+                    stack.extend(o.values());
+                }
+                serde_json::Value::Array(a) => stack.extend(a),
+                _ => {}
+            }
+        }
+        assert!(named > 0 || !must_name, "{file} names no image");
+    }
+
     // Trajectory only: the same trajectory and timestamps, no points, no pixels.
     assert_eq!(read_point_cloud(&traj_dir.join("lidar/vlp16.laz")).unwrap().len(), 0);
     assert_eq!(stamps(&traj_dir), full_stamps);

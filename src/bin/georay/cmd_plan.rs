@@ -46,6 +46,18 @@ pub struct Args {
     /// (points, images, CPU-hours, GPU-hours by stage) instead of a runnable plan.
     #[arg(long)]
     estimate_points_per_s: Option<f64>,
+    /// Render this job's views with the tiles (a `georay render` job file drawing this project):
+    /// each view goes to the tile nearest its anchor (top tile centre, eye, image time), and
+    /// run-shard renders it into `<stem>.tiles/views/` beside the tile, the bytes `georay render`
+    /// writes. Needs a wgpu adapter where the tasks run.
+    #[arg(long, conflicts_with = "estimate_points_per_s")]
+    views: Option<PathBuf>,
+    /// With --estimate-points-per-s: GPU seconds per coloured point, measured on a GPU (a sample
+    /// tile's `elapsed_s / points_colored` in its done marker after `georay run-shard --backend
+    /// gpu`). Without it the paper plan reports no GPU-hours (no speed-up is assumed), only the
+    /// CPU-hours that stay on the CPUs whatever the GPU (LAZ and image decode).
+    #[arg(long, requires = "estimate_points_per_s")]
+    gpu_s_per_point: Option<f64>,
     /// Print the plan's summary as JSON.
     #[arg(long)]
     json: bool,
@@ -65,17 +77,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             occluder_window_s: args.occluder_window_s,
             ..ColorizeOptions::default()
         },
+        views: args.views,
         ..PlanOptions::default()
     };
     if let Some(rate) = args.estimate_points_per_s {
-        let paper = georay::shard::estimate_plan(&args.project, &options, rate, &args.out)?;
+        let paper = georay::shard::estimate_plan(&args.project, &options, rate, args.gpu_s_per_point, &args.out)?;
         if args.json {
             let mut value = serde_json::to_value(&paper)?;
             value.as_object_mut().map(|o| o.remove("tile_costs"));
             return crate::emit(&serde_json::to_string_pretty(&value)?);
         }
         return crate::emit(&format!(
-            "on paper: {} tiles over {:.1} km, {} points ({:.2}x read), {} image decodes of {} images: {:.1} CPU-h (LAZ {:.1}, images {:.1}, colour {:.1}) or {:.2} GPU-h + {:.1} CPU-h; merge {:.1} h -> {}",
+            "on paper: {} tiles over {:.1} km, {} points ({:.2}x read), {} image decodes of {} images: {:.1} CPU-h (LAZ {:.1}, images {:.1}, colour {:.1}); with GPUs {} + {:.1} CPU-h (decode); merge {:.1} h -> {}",
             paper.tiles,
             paper.length_m / 1000.0,
             paper.totals.points,
@@ -86,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             paper.cpu_hours_laz_decode,
             paper.cpu_hours_image_decode,
             paper.cpu_hours_colorize,
-            paper.gpu_hours,
+            paper.gpu_hours.map_or("GPU-h not measured (--gpu-s-per-point)".to_string(), |g| format!("{g:.2} GPU-h")),
             paper.cpu_hours_with_gpu,
             paper.merge_hours,
             args.out.display()

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use georay::project::shard_index::resolve_shard;
-use georay::shard::{run_shard, LoadedPlan};
+use georay::shard::{run_shard_with_views, LoadedPlan};
 use georay::Backend;
 
 use crate::device::Device;
@@ -41,10 +41,15 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         vec![shard.index]
     };
     let backend = device.resolve(args.backend)?;
+    // Views (`georay plan --views`) are drawn by the headless renderer: a wgpu adapter is needed.
+    let gpu = match plan.plan.views {
+        Some(_) => Some(device.get()?),
+        None => None,
+    };
     let bar = crate::progress::bar(!args.json);
     let mut summaries = Vec::new();
     for task in tasks {
-        summaries.push(run_shard(&plan, task, backend, &mut |done, total| {
+        summaries.push(run_shard_with_views(&plan, task, backend, gpu, &mut |done, total| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
         })?);
