@@ -30,6 +30,7 @@ import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GEORAY = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(ROOT, "target/release/georay")
+PLAN_TASKS = 4
 WIN = ["--time-window-s", "0.4", "--occluder-window-s", "0.2", "--chunk-points", "20000"]
 
 
@@ -112,9 +113,10 @@ def main():
         run([GEORAY, "sim", "--length-m", "50", "--no-kitti", "--image-size-px", "320", "200", "--out", sim])
         single = os.path.join(vol, "single.laz")
         run([GEORAY, "colorize", f"{sim}/project.toml", "--out", single, "--backend", "cpu"] + WIN)
+        # The plan the manifest is written for: 4 tasks (its `completions: 4`), planned independently.
+        run([GEORAY, "plan", f"{sim}/project.toml", "--tile-m", "6", "--buffer-m", "2", "--tasks", str(PLAN_TASKS)]
+            + WIN + ["--out", plan])
         tasks = spec["completions"]
-        run([GEORAY, "plan", f"{sim}/project.toml", "--tile-m", "6", "--buffer-m", "2", "--tasks", str(tasks)] + WIN
-            + ["--out", plan])
         with open(plan) as f:
             planned = len(json.load(f)["tasks"])
         check(planned == tasks, f"completions {tasks} != the plan's {planned} tasks")
