@@ -38,7 +38,7 @@ spec:
             - name: RUST_LOG
               value: warn
           resources:
-            requests: {cpu: "2", memory: 2Gi}   # a 100 m tile of the simulated corridor peaks ~350 MiB
+            requests: {cpu: "2", memory: 2Gi}   # a 100 m tile of the 100 km simulated corridor peaked at 618 MiB (docs/scale_out.md)
             limits: {memory: 4Gi}
           volumeMounts:
             - {name: corridor, mountPath: /data}
