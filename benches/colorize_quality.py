@@ -72,18 +72,69 @@ def project(view, pts):
     return u, v, ui, vi, inside
 
 
-def truth_hits(sim, views, pts, obj):
-    """Per view: indices of the points it truly sees and their nearest pixel."""
+def surface_normals(sim, pts, obj):
+    """Outward unit normal of each true point from its object's analytic shape (ground: +z)."""
+    normals = np.zeros_like(pts)
+    normals[:, 2] = 1.0
+    for o in json.load(open(f"{sim}/ground_truth/objects.json")):
+        m = np.nonzero(obj == o["id"])[0]
+        if len(m) == 0:
+            continue
+        p, (kind, s), n = pts[m], next(iter(o["shape"].items())), np.zeros((len(m), 3))
+        if kind == "box":
+            lo, hi = np.array(s["min"]), np.array(s["max"])
+            d = np.abs(np.concatenate([p - lo, hi - p], axis=1))  # -x -y -z +x +y +z faces
+            face = np.argmin(d, axis=1)
+            n[np.arange(len(m)), face % 3] = np.where(face < 3, -1.0, 1.0)
+        elif kind == "cylinder":
+            c, r, h = np.array(s["base_center"]), s["radius_m"], s["height_m"]
+            radial = p[:, :2] - c[:2]
+            dist = np.linalg.norm(radial, axis=1)
+            d = np.stack([np.abs(dist - r), np.abs(p[:, 2] - c[2] - h), np.abs(p[:, 2] - c[2])], axis=1)
+            face = np.argmin(d, axis=1)
+            n[face == 0, :2] = radial[face == 0] / np.maximum(dist[face == 0, None], 1e-12)
+            n[face == 1, 2], n[face == 2, 2] = 1.0, -1.0
+        elif kind == "sphere":
+            q = p - np.array(s["center"])
+            n = q / np.maximum(np.linalg.norm(q, axis=1, keepdims=True), 1e-12)
+        else:
+            sys.exit(f"unknown shape {kind} of object {o['id']}")
+        normals[m] = n
+    return normals
+
+
+def truth_hits(sim, views, pts, obj, normals):
+    """Per view: indices of the points it truly sees and their nearest pixel. Truly seen = the pixel
+    shows the point's object AND the point's surface faces the camera (normal . (camera - point) > 0):
+    every scene shape is convex, so a point facing away is hidden by its own object's front, which
+    the object-level id image cannot tell (a box's side face behind its front, a sphere's far side)."""
     hits = []
     for view in views:
         near = np.nonzero(np.sum((pts - view["t_wc"]) ** 2, axis=1) < 120.0 ** 2)[0]
         u, v, ui, vi, inside = project(view, pts[near])
         ids = np.asarray(Image.open(f"{sim}/ground_truth/surface_ids/{view['camera']}/{view['name']}"), dtype=np.int64)
-        sel = np.nonzero(inside)[0]
+        facing = np.sum(normals[near] * (view["t_wc"] - pts[near]), axis=1) > 0
+        sel = np.nonzero(inside & facing)[0]
         seen = ids[vi[sel], ui[sel]] == obj[near[sel]]
         idx = sel[seen]
         hits.append((near[idx], u[idx], v[idx], ui[idx], vi[idx]))
     return hits
+
+
+def uniform_3x3(sim, view, image, hit):
+    """Per truth pair of `hit`: whether the withheld pixel's 3x3 neighbourhood shows one surface in
+    one colour (every channel within 2 of the centre). Only there does the pixel's colour equal the
+    colour at the point: elsewhere the pixel centre's ray hits the texture up to half a pixel (often
+    > 0.25 m on the surface) away, so even the exact true colours score p90 ~42 on the corridor."""
+    idx, u, v, ui, vi = hit
+    ids = np.asarray(Image.open(f"{sim}/ground_truth/surface_ids/{view['camera']}/{view['name']}"), dtype=np.int64)
+    h, w, _ = image.shape
+    centre, uniform = image[vi, ui], np.ones(len(idx), bool)
+    for dv in (-1, 0, 1):
+        for du in (-1, 0, 1):
+            y, x = np.clip(vi + dv, 0, h - 1), np.clip(ui + du, 0, w - 1)
+            uniform &= (np.abs(image[y, x] - centre).max(axis=1) <= 2) & (ids[y, x] == ids[vi, ui])
+    return uniform
 
 
 def run_colorize(bin_path, project, inp, out, flags):
@@ -126,6 +177,7 @@ def main():
     ap.add_argument("--bin", default="target/release/georay")
     ap.add_argument("--setting", action="append", help="NAME=FLAGS (georay colorize flags)")
     ap.add_argument("--work", default=None)
+    ap.add_argument("--reuse", action="store_true", help="score WORK/NAME.laz and NAME_heldout.laz if present")
     a = ap.parse_args()
     settings = [s.split("=", 1) for s in (a.setting or ["depth-test=", "naive=--no-depth-test"])]
     work = a.work or tempfile.mkdtemp(prefix="georay_colq_")
@@ -138,12 +190,12 @@ def main():
     true_rgb = np.vstack([truth.red, truth.green, truth.blue]).T.astype(np.float64) / 257.0
     n = len(pts)
     t0 = time.time()
-    cache = f"{a.sim}/ground_truth/colorize_truth_hits.npz"
+    cache = f"{a.sim}/ground_truth/colorize_truth_hits_facing.npz"
     if os.path.exists(cache):
         z = np.load(cache)
         hits = [tuple(z[f"{k}_{i}"] for k in "idx u v ui vi".split()) for i in range(len(views))]
     else:
-        hits = truth_hits(a.sim, views, pts, obj)
+        hits = truth_hits(a.sim, views, pts, obj, surface_normals(a.sim, pts, obj))
         np.savez(cache, **{f"{k}_{i}": h[j] for i, h in enumerate(hits) for j, k in enumerate("idx u v ui vi".split())})
     visible = np.zeros(n, bool)
     for idx, *_ in hits:
@@ -152,11 +204,40 @@ def main():
           f"(truth {time.time() - t0:.0f} s); work {work}")
     held = [i for i, v in enumerate(views) if v["k"] % HELD_OUT_EVERY == 2]
     held_project = held_out_project(a.sim, proj, views, f"{work}/heldout")
+    held_images = {vid: np.asarray(Image.open(f"{a.sim}/cameras/{views[vid]['camera']}/{views[vid]['name']}")
+                                   .convert("RGB"), dtype=np.float64) for vid in held}
+    held_uniform = {vid: uniform_3x3(a.sim, views[vid], held_images[vid], hits[vid]) for vid in held}
+
+    def held_out_errors(hrgb, hcol, uniform_only=False):
+        """RGB L2 of each (point, withheld image that truly sees it) pair: colour vs nearest pixel
+        (uniform_only: only the pairs whose pixel's 3x3 neighbourhood is one colour and surface)."""
+        errs = []
+        for vid in held:
+            idx, u, v, ui, vi = hits[vid]
+            keep = hcol[idx] & (held_uniform[vid] if uniform_only else True)
+            errs.append(np.linalg.norm(hrgb[idx[keep]] - held_images[vid][vi[keep], ui[keep]], axis=1))
+        return np.concatenate(errs)
+
+    def held_out_figures(hrgb, hcol):
+        out = {}
+        for prefix, uniform_only in (("heldout", False), ("uniform", True)):
+            errs = held_out_errors(hrgb, hcol, uniform_only)
+            out.update({f"{prefix}_median": float(np.median(errs)), f"{prefix}_p90": float(np.percentile(errs, 90)),
+                        f"{prefix}_within20": float((errs <= 20).mean()), f"{prefix}_pairs": int(len(errs))})
+        return out
+
+    # The measure's floor: every point given its exact true colour.
+    floor = held_out_figures(true_rgb, np.ones(n, bool))
+    print("exact true colours:", json.dumps(floor))
     rows = []
     for name, flags in settings:
         flags = shlex.split(flags)
-        out = f"{work}/{name}.laz"
-        s, wall, rss = run_colorize(a.bin, f"{a.sim}/project.toml", inp, out, flags)
+        out, hout = f"{work}/{name}.laz", f"{work}/{name}_heldout.laz"
+        if a.reuse and os.path.exists(out) and os.path.exists(hout):
+            s, wall, rss = {"backend": "reused"}, float("nan"), None
+        else:
+            s, wall, rss = run_colorize(a.bin, f"{a.sim}/project.toml", inp, out, flags)
+            run_colorize(a.bin, held_project, inp, hout, flags)
         las = laspy.read(out)
         rgb = np.vstack([las.red, las.green, las.blue]).T.astype(np.float64) / 257.0
         image_id = np.asarray(las["image_id"], dtype=np.int64)
@@ -167,35 +248,28 @@ def main():
             seen_by_chosen[idx[image_id[idx] == vid]] = True
         painted = colored & ~seen_by_chosen
         mae = np.abs(rgb[colored] - true_rgb[colored]).mean()
-        # Held-out view.
-        hout = f"{work}/{name}_heldout.laz"
-        run_colorize(a.bin, held_project, inp, hout, flags)
         hl = laspy.read(hout)
         hrgb = np.vstack([hl.red, hl.green, hl.blue]).T.astype(np.float64) / 257.0
         hcol = np.asarray(hl["image_id"], dtype=np.int64) != 0xFFFFFFFF
-        errs = []
-        for vid in held:
-            idx, u, v, ui, vi = hits[vid]
-            img = np.asarray(Image.open(f"{a.sim}/cameras/{views[vid]['camera']}/{views[vid]['name']}").convert("RGB"), dtype=np.float64)
-            keep = hcol[idx]
-            errs.append(np.linalg.norm(hrgb[idx[keep]] - img[vi[keep], ui[keep]], axis=1))
-        errs = np.concatenate(errs)
         row = dict(setting=name, flags=" ".join(flags), wall_s=wall, points_per_s=n / wall, peak_rss_mib=rss,
                    coverage=colored.mean(), visible_uncolored=(visible & ~colored).sum() / max(visible.sum(), 1),
                    painted_through=painted.sum() / max(colored.sum(), 1), color_mae=mae,
-                   heldout_median=float(np.median(errs)), heldout_p90=float(np.percentile(errs, 90)),
-                   heldout_within20=float((errs <= 20).mean()), heldout_pairs=int(len(errs)), backend=s["backend"])
+                   **held_out_figures(hrgb, hcol), backend=s["backend"])
         rows.append(row)
         print(json.dumps(row))
-    print("\n| setting | wall | points/s | peak RSS | coverage | visible-uncoloured | painted-through | colour MAE | held-out median / p90 / share <= 20 |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n| setting | wall | points/s | peak RSS | coverage | visible-uncoloured | painted-through | colour MAE | held-out median / p90 / share <= 20 | uniform-region held-out median / p90 / share <= 20 |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         rss = f"{r['peak_rss_mib']:.0f} MiB" if r["peak_rss_mib"] else "n/a"
         print(f"| {r['setting']} ({r['backend']}) | {r['wall_s']:.1f} s | {r['points_per_s'] / 1e6:.2f} M | {rss} | {r['coverage']:.1%} | "
               f"{r['visible_uncolored']:.2%} | {r['painted_through']:.2%} | {r['color_mae']:.1f} | "
-              f"{r['heldout_median']:.1f} / {r['heldout_p90']:.1f} / {r['heldout_within20']:.3f} |")
+              f"{r['heldout_median']:.1f} / {r['heldout_p90']:.1f} / {r['heldout_within20']:.3f} | "
+              f"{r['uniform_median']:.1f} / {r['uniform_p90']:.1f} / {r['uniform_within20']:.3f} |")
+    print(f"| exact true colours | | | | 100.0% | 0.00% | 0.00% | 0.0 | {floor['heldout_median']:.1f} / "
+          f"{floor['heldout_p90']:.1f} / {floor['heldout_within20']:.3f} | {floor['uniform_median']:.1f} / "
+          f"{floor['uniform_p90']:.1f} / {floor['uniform_within20']:.3f} |")
     print(f"| peer (anchor) | 270 s | 0.02 M | 4.4 GiB | {PEER['coverage']:.1%} | {PEER['visible_uncolored']:.2%} | "
-          f"{PEER['painted_through']:.2%} | n/a | n/a / {PEER['heldout_p90']:.0f} / {PEER['heldout_within20']:.2f} |")
+          f"{PEER['painted_through']:.2%} | n/a | n/a / {PEER['heldout_p90']:.0f} / {PEER['heldout_within20']:.2f} | n/a |")
 
 
 if __name__ == "__main__":
