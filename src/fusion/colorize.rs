@@ -61,6 +61,9 @@ pub struct ColorizeOptions {
     /// flat ones). On the 200 m corridor (benches/README.md) 88 deg + 2 % leave 2.7 % of the truly
     /// visible points uncoloured (flat + 5 %: 6.3 %) and paint 0.57 % through (0.74 %); 87 deg + 5 %
     /// 2.6 % / 0.61 % but 1.1 % through on the 60 m ray-cast test (tests/integration/colorize.rs).
+    /// Those corridor figures used object-level truth, which counts a point hidden by its own
+    /// object (a box's side face, a pole's far side) as visible; with surface-level truth the
+    /// default leaves 0.78 % uncoloured and paints 1.63 % through (benches/README.md, issue 13).
     pub depth_tolerance: DepthTolerance,
     /// false = naive projection without occlusion test (for comparisons only: paints through).
     pub depth_test: bool,
@@ -317,7 +320,7 @@ impl Run<'_> {
                         let seen = Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad };
                         pc.add(o.policy, &seen);
                         if let Some(v) = views.get_mut(k) {
-                            v.add(&seen);
+                            v.add_ranked(&seen, time_gap_s.is_none_or(|g| g <= o.occluder_window_s));
                         }
                     }
                     counts

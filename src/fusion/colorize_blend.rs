@@ -29,16 +29,22 @@ pub enum ColorPolicy {
 /// Views the [`ColorPolicy::Medoid`] policy keeps per point (the nearest ones).
 pub const MEDOID_VIEWS: usize = 3;
 
-/// One kept view of a point: camera distance, image, colour.
+/// One kept view of a point: rank tier, camera distance, image, colour.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct ViewSample {
+    /// 0 = the image's depth map holds the point's own scan time (time gap within the occluder
+    /// window), 1 = not: ranked after every tier-0 view.
+    tier: u8,
     range_m: f32,
     image_id: u32,
     rgb: [f32; 3],
 }
 
-/// The [`MEDOID_VIEWS`] nearest views of one point, nearest first (fed in ascending image id, a
-/// later view of equal range goes after the earlier: thread-independent).
+/// The [`MEDOID_VIEWS`] best views of one point, best first: views whose depth map holds the
+/// point's own neighbourhood (time gap within the occluder window) before the others, then nearest
+/// first (fed in ascending image id, a later view of equal rank goes after the earlier:
+/// thread-independent). On the 200 m corridor half the points painted through were coloured from
+/// an image more than the occluder window away although an image within it truly sees them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NearestViews {
     len: u8,
@@ -46,11 +52,19 @@ pub struct NearestViews {
 }
 
 impl NearestViews {
-    /// Keep `o` if it is among the nearest views so far.
+    /// Keep `o` if it is among the nearest views so far (every view in the first tier).
     pub fn add(&mut self, o: &Observation) {
-        let v = ViewSample { range_m: o.range_m as f32, image_id: o.image_id, rgb: o.rgb };
+        self.add_ranked(o, true);
+    }
+
+    /// Keep `o` if it is among the best views so far; `in_occluder_window`: the image's depth map
+    /// holds the points scanned at the point's time (tier 0), else it ranks after those.
+    pub fn add_ranked(&mut self, o: &Observation, in_occluder_window: bool) {
+        let tier = u8::from(!in_occluder_window);
+        let v = ViewSample { tier, range_m: o.range_m as f32, image_id: o.image_id, rgb: o.rgb };
         let len = usize::from(self.len);
-        let at = self.views[..len].iter().position(|w| v.range_m < w.range_m).unwrap_or(len);
+        let before = |w: &ViewSample| (v.tier, v.range_m) < (w.tier, w.range_m);
+        let at = self.views[..len].iter().position(before).unwrap_or(len);
         if at >= MEDOID_VIEWS {
             return;
         }

@@ -205,6 +205,23 @@ fn colorize_medoid_keeps_the_three_nearest_views_and_outvotes_an_odd_one() {
     two.add(&obs(7, 20.0, [1.0, 2.0, 3.0]));
     two.add(&obs(8, 10.0, [9.0, 9.0, 9.0]));
     assert_eq!(two.medoid(), Some((8, [9.0, 9.0, 9.0])));
+    // Views whose depth map lacks the point's scan time rank after every view whose map has it,
+    // however near: here the two nearest are out of the occluder window and the kept three are
+    // the in-window ones (4, 5, 6; summed L1 122, 120, 238), so the odd colour cannot be chosen.
+    let mut ranked = NearestViews::default();
+    ranked.add_ranked(&obs(4, 25.0, [50.0, 50.0, 50.0]), true);
+    ranked.add_ranked(&obs(9, 3.0, [200.0, 0.0, 0.0]), false);
+    ranked.add_ranked(&obs(5, 30.0, [52.0, 50.0, 50.0]), true);
+    ranked.add_ranked(&obs(10, 4.0, [200.0, 0.0, 0.0]), false);
+    ranked.add_ranked(&obs(6, 40.0, [90.0, 90.0, 90.0]), true);
+    assert_eq!(ranked.medoid(), Some((5, [52.0, 50.0, 50.0])), "in-window views first, then the nearest");
+    // With fewer than three in-window views the out-of-window ones fill up, nearest first.
+    let mut few = NearestViews::default();
+    few.add_ranked(&obs(1, 20.0, [10.0, 10.0, 10.0]), true);
+    few.add_ranked(&obs(2, 5.0, [12.0, 10.0, 10.0]), false);
+    few.add_ranked(&obs(3, 2.0, [14.0, 10.0, 10.0]), false);
+    few.add_ranked(&obs(4, 9.0, [99.0, 99.0, 99.0]), false);
+    assert_eq!(few.medoid(), Some((2, [12.0, 10.0, 10.0])), "in-window 1, then the out-of-window 3 and 2");
 }
 
 #[test]
