@@ -12,6 +12,7 @@ mod device;
 mod errors;
 mod evaluate;
 mod json;
+mod objects;
 mod points_io;
 mod project;
 mod register;
@@ -50,6 +51,7 @@ fn _georay(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(project::backproject, m)?)?;
     m.add_function(wrap_pyfunction!(project::intersect, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(objects::objects, m)?)?;
     m.add_function(wrap_pyfunction!(apps::lanes, m)?)?;
     m.add_function(wrap_pyfunction!(apps::plots, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_points, m)?)?;

@@ -23,9 +23,9 @@ use crate::trajectory::Trajectory;
 /// A project file (TOML): trajectory, LiDAR files, cameras and their images, loaded once.
 #[pyclass(module = "georay", frozen)]
 pub struct Project {
-    path: PathBuf,
-    inner: LibProject,
-    trajectory: Py<Trajectory>,
+    pub(crate) path: PathBuf,
+    pub(crate) inner: LibProject,
+    pub(crate) trajectory: Py<Trajectory>,
     catalog: ImageCatalog,
 }
 

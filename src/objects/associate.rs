@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use super::classes::{region_fractions, ClassSpec};
 use super::detections::Detection;
+use super::pixel_index::PixelIndex;
 use crate::camera::RejectReason;
 use crate::geometry::Pose;
 use crate::kernels::project_points::ProjectedPoint;
@@ -80,7 +81,9 @@ pub fn region_px(box_px: [f64; 4], fractions: [f64; 4]) -> [f64; 4] {
 
 /// Associate `detection` with the points of its image. `projected[i]` is the kernel's (or twin's)
 /// projection of `points_in_world[i]` through `camera_from_world`; selection uses the projected
-/// pixel and depth, the position is computed in f64 from the original points.
+/// pixel and depth, the position is computed in f64 from the original points. Bins the points for
+/// this one box; for many boxes of one image build a [`PixelIndex`] once and use
+/// [`associate_indexed`].
 pub fn associate(
     detection: &Detection,
     class: Option<&ClassSpec>,
@@ -89,17 +92,42 @@ pub fn associate(
     camera_from_world: &Pose,
     options: &AssociationOptions,
 ) -> Result<Association, NoSupport> {
-    let [u0, u1, v0, v1] = region_px(detection.box_px, region_fractions(class, options.central_fraction));
-    let inside: Vec<usize> = projected
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.code == 0)
-        .filter(|(_, p)| {
-            let (u, v) = (f64::from(p.u_px), f64::from(p.v_px));
-            u >= u0 && u < u1 && v >= v0 && v < v1
-        })
-        .map(|(i, _)| i)
-        .collect();
+    let index = PixelIndex::new(projected);
+    associate_indexed(detection, class, &index, projected, points_in_world, camera_from_world, options)
+}
+
+/// [`associate`] with the image's points already binned (`index` built from `projected`): the box
+/// visits only the cells it overlaps; the same answer as scanning every point.
+pub fn associate_indexed(
+    detection: &Detection,
+    class: Option<&ClassSpec>,
+    index: &PixelIndex,
+    projected: &[ProjectedPoint],
+    points_in_world: &[DVec3],
+    camera_from_world: &Pose,
+    options: &AssociationOptions,
+) -> Result<Association, NoSupport> {
+    let region = region_px(detection.box_px, region_fractions(class, options.central_fraction));
+    associate_selected(
+        class,
+        &index.points_in(projected, region),
+        projected,
+        points_in_world,
+        camera_from_world,
+        options,
+    )
+}
+
+/// The rule on the points already selected for a box (`inside`: indices of the valid projected
+/// points in its region): median depth, tau, coordinate-wise median, the size correction.
+pub fn associate_selected(
+    class: Option<&ClassSpec>,
+    inside: &[usize],
+    projected: &[ProjectedPoint],
+    points_in_world: &[DVec3],
+    camera_from_world: &Pose,
+    options: &AssociationOptions,
+) -> Result<Association, NoSupport> {
     let no_support =
         |kept: usize, reason: String| NoSupport { points_in_region: inside.len(), points_kept: kept, reason };
     let mut depths: Vec<f64> = inside.iter().map(|&i| f64::from(projected[i].depth_m)).collect();

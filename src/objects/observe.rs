@@ -4,9 +4,10 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use super::associate::{associate, AssociationOptions};
+use super::associate::{associate_indexed, AssociationOptions};
 use super::classes::builtin_class;
 use super::detections::Detection;
+use super::pixel_index::PixelIndex;
 use crate::camera::Camera;
 use crate::fusion::projection::project_world_points;
 use crate::geometry::Pose;
@@ -50,6 +51,10 @@ pub struct Observation {
     pub corrected: Option<Frames>,
     /// Why there is no position (None when there is one).
     pub no_support: Option<String>,
+    /// Half width of the scan window whose points placed it, seconds: the synchronised scan's,
+    /// or the wider support window's when the synchronised scan alone had too few points (None
+    /// without support).
+    pub support_window_s: Option<f64>,
 }
 
 /// The image a set of detections belongs to, with its poses.
@@ -77,6 +82,7 @@ pub fn observe_image(
 ) -> Result<Vec<Observation>> {
     let projected = project_world_points(gpu, ctx.camera, &ctx.camera_from_world, points_in_world)?;
     let scan_points = projected.iter().filter(|p| p.code == 0).count();
+    let index = PixelIndex::new(&projected);
     let world_from_camera = ctx.camera_from_world.inverse();
     let frames = |camera: DVec3| {
         let world = world_from_camera.transform_point(camera);
@@ -86,7 +92,8 @@ pub fn observe_image(
         .iter()
         .map(|d| {
             let base = base_observation(ctx, d, scan_points);
-            match associate(d, builtin_class(&d.class), &projected, points_in_world, &ctx.camera_from_world, options) {
+            let class = builtin_class(&d.class);
+            match associate_indexed(d, class, &index, &projected, points_in_world, &ctx.camera_from_world, options) {
                 Ok(a) => Observation {
                     points_in_region: a.points_in_region,
                     points_kept: a.points_kept,
@@ -123,6 +130,7 @@ fn base_observation(ctx: &ImageContext<'_>, d: &Detection, scan_points: usize) -
         raw: None,
         corrected: None,
         no_support: None,
+        support_window_s: None,
     }
 }
 

@@ -57,14 +57,14 @@ pub fn observations_csv(observations: &[Observation]) -> String {
         "camera,image,frame,time_s,class,confidence,x1,y1,x2,y2,status,points_in_region,points_kept,depth_m,\
          lidar_x,lidar_y,lidar_z,camera_x,camera_y,camera_z,world_x,world_y,world_z,\
          corrected_lidar_x,corrected_lidar_y,corrected_lidar_z,corrected_camera_x,corrected_camera_y,\
-         corrected_camera_z,corrected_world_x,corrected_world_y,corrected_world_z,reason\n",
+         corrected_camera_z,corrected_world_x,corrected_world_y,corrected_world_z,reason,support_window_s\n",
     );
     for o in observations {
         let b = o.box_px;
         let f = |frames: Option<Frames>, pick: fn(&Frames) -> DVec3| xyz(frames.as_ref().map(pick));
         let _ = writeln!(
             s,
-            "{},{},{},{:.6},{},{:.4},{:.2},{:.2},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{:.6},{},{:.4},{:.2},{:.2},{:.2},{:.2},{},{},{},{},{},{},{},{},{},{},{},{}",
             quote(&o.camera),
             quote(&o.image),
             quote(&o.frame),
@@ -86,6 +86,7 @@ pub fn observations_csv(observations: &[Observation]) -> String {
             f(o.corrected, |f| f.camera),
             f(o.corrected, |f| f.world),
             quote(o.no_support.as_deref().unwrap_or("")),
+            o.support_window_s.map_or(String::new(), |w| format!("{w}")),
         );
     }
     s

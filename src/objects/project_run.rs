@@ -1,17 +1,19 @@
 //! A project's detections to observations: images matched, each image's synchronised scan (the
-//! LiDAR points within +-window of its time, one streaming pass over the files for all images),
-//! projected and associated on the chosen backend.
+//! LiDAR points within +-window of its time, one streaming pass over the files for all images,
+//! each window associated and dropped as soon as the files move past it), projected and
+//! associated on the chosen backend.
 
-use glam::DVec3;
 use serde::Serialize;
 
 use super::associate::AssociationOptions;
+use super::detections::Detection;
 use super::detections_load::LoadedDetections;
 use super::matching::{match_detections, Warnings};
 use super::observe::{observe_image, unsupported, ImageContext, Observation};
+use super::sync_scans::{for_each_synchronised_scan, ScanWindow, SyncStats};
 use crate::fusion::image_catalog::ImageCatalog;
 use crate::gpu::ResolvedBackend;
-use crate::io::{open_point_cloud, DEFAULT_CHUNK_POINTS};
+use crate::io::DEFAULT_CHUNK_POINTS;
 use crate::kernels::project_points::ProjectPointsPipeline;
 use crate::project::Project;
 use crate::trajectory::Trajectory;
@@ -26,11 +28,20 @@ pub struct ObserveOptions {
     pub sync_half_window_s: f64,
     /// Boxes below this confidence are skipped (counted).
     pub min_confidence: f64,
+    /// Beyond the rule: a detection the synchronised scan does not support is placed from the
+    /// points within this of the image time (several scans of the static scene, georeferenced by
+    /// the trajectory: small objects far away get enough beams); 0 = off.
+    pub support_half_window_s: f64,
 }
 
 impl Default for ObserveOptions {
     fn default() -> Self {
-        Self { association: AssociationOptions::default(), sync_half_window_s: 0.05, min_confidence: 0.0 }
+        Self {
+            association: AssociationOptions::default(),
+            sync_half_window_s: 0.05,
+            min_confidence: 0.0,
+            support_half_window_s: 0.25,
+        }
     }
 }
 
@@ -44,34 +55,8 @@ pub struct ObservationRun {
     pub images_with_detections: usize,
     /// LiDAR points read into synchronisation windows.
     pub scan_points_read: u64,
-}
-
-/// Points of the project's LiDARs whose time (plus the LiDAR's clock offset) lies within
-/// `half_window_s` of each of `times_s` (ascending), one list per time, in file order. One pass over
-/// every file; memory holds the windows' points only.
-pub fn synchronised_scans(project: &Project, times_s: &[f64], half_window_s: f64) -> Result<Vec<Vec<DVec3>>> {
-    let mut out = vec![Vec::new(); times_s.len()];
-    for lidar in &project.lidars {
-        for path in &lidar.paths {
-            let mut reader = open_point_cloud(path)?;
-            while let Some(chunk) = reader.next_chunk(DEFAULT_CHUNK_POINTS)? {
-                let times = chunk.gps_time_s.as_deref().ok_or_else(|| {
-                    Error::format(path, None, "no GPS time: the synchronised scan of an image cannot be selected")
-                })?;
-                for (p, &t) in chunk.positions_m.iter().zip(times) {
-                    let t = t + lidar.clock_offset_s;
-                    let first = times_s.partition_point(|&ti| ti < t - half_window_s);
-                    for (k, &ti) in times_s.iter().enumerate().skip(first) {
-                        if ti > t + half_window_s {
-                            break;
-                        }
-                        out[k].push(*p);
-                    }
-                }
-            }
-        }
-    }
-    Ok(out)
+    /// How the windows were read (peak points held at once, time-order fallback).
+    pub sync: SyncStats,
 }
 
 /// Observe every matched detection of `loaded` in `project`.
@@ -95,15 +80,17 @@ pub fn observe_project(
     let mut order: Vec<usize> = matched.keys().copied().collect();
     order.sort_by(|&a, &b| catalog.images[a].trajectory_time_s.total_cmp(&catalog.images[b].trajectory_time_s));
     let times: Vec<f64> = order.iter().map(|&i| catalog.images[i].trajectory_time_s).collect();
-    let mut scans = synchronised_scans(project, &times, options.sync_half_window_s)?;
-    run.scan_points_read = scans.iter().map(|s| s.len() as u64).sum();
     let pipeline = match backend.kernel_device() {
         Some(ctx) => Some((ctx, ProjectPointsPipeline::new(ctx)?)),
         None => None,
     };
     let gpu = pipeline.as_ref().map(|(ctx, p)| (*ctx, p));
-    let mut by_image: Vec<(usize, Vec<Observation>)> = Vec::new();
-    for (k, &index) in order.iter().enumerate() {
+    // Per window: the observations and whether it had no scan (a window visited twice, after a
+    // time-order fallback, is replaced).
+    let mut by_window: Vec<Option<(Vec<Observation>, bool)>> = vec![None; order.len()];
+    let (sync_s, support_s) = (options.sync_half_window_s, options.support_half_window_s.max(0.0));
+    let visit = |k: usize, window: ScanWindow| -> Result<()> {
+        let index = order[k];
         let image = &catalog.images[index];
         let cam = &catalog.cameras[image.camera_index];
         let world_from_lidar = trajectory.world_from_body_at(image.trajectory_time_s)? * body_from_lidar;
@@ -116,15 +103,41 @@ pub fn observe_project(
             lidar_from_world: world_from_lidar.inverse(),
         };
         let detections = &matched[&index];
-        let points = std::mem::take(&mut scans[k]);
-        let obs = if points.is_empty() {
-            run.warnings.images_without_scan.push(format!("{}/{}", cam.name, image.image));
-            let reason = format!("no LiDAR point within {} s of the image time", options.sync_half_window_s);
+        let points = window.within(image.trajectory_time_s, sync_s);
+        let mut obs = if points.is_empty() {
+            let reason = format!("no LiDAR point within {sync_s} s of the image time");
             unsupported(&ctx, detections, &reason)
         } else {
             observe_image(gpu, &ctx, &points, detections, &options.association)?
         };
-        by_image.push((index, obs));
+        for o in obs.iter_mut().filter(|o| o.raw.is_some()) {
+            o.support_window_s = Some(sync_s);
+        }
+        let retry: Vec<usize> = (0..obs.len()).filter(|&i| obs[i].raw.is_none()).collect();
+        if support_s > sync_s && !retry.is_empty() && window.positions_m.len() > points.len() {
+            let again: Vec<Detection> = retry.iter().map(|&i| detections[i].clone()).collect();
+            let wide = observe_image(gpu, &ctx, &window.positions_m, &again, &options.association)?;
+            for (&i, o) in retry.iter().zip(wide) {
+                if o.raw.is_some() {
+                    obs[i] = Observation { support_window_s: Some(support_s), ..o };
+                }
+            }
+        }
+        by_window[k] = Some((obs, points.is_empty()));
+        Ok(())
+    };
+    run.sync = for_each_synchronised_scan(project, &times, sync_s.max(support_s), DEFAULT_CHUNK_POINTS, visit)?;
+    run.scan_points_read = run.sync.points_in_windows;
+    let mut by_image: Vec<(usize, Vec<Observation>)> = Vec::new();
+    for (k, window) in by_window.into_iter().enumerate() {
+        let (obs, no_scan) = window.ok_or_else(|| Error::InvalidInput(format!("window {k} was not read")))?;
+        if no_scan {
+            let image = &catalog.images[order[k]];
+            run.warnings
+                .images_without_scan
+                .push(format!("{}/{}", catalog.cameras[image.camera_index].name, image.image));
+        }
+        by_image.push((order[k], obs));
     }
     by_image.sort_by_key(|(index, _)| *index);
     run.observations = by_image.into_iter().flat_map(|(_, o)| o).collect();

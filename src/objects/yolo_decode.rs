@@ -47,6 +47,11 @@ fn layout(shape: &[usize], classes: usize) -> Result<(Layout, usize)> {
     }
 }
 
+/// Ok when an output of `shape` decodes for `classes` classes (the error says which shapes would).
+pub fn check_output_shape(shape: &[usize], classes: usize) -> Result<()> {
+    layout(shape, classes).map(|_| ())
+}
+
 fn iou(a: &[f32; 4], b: &[f32; 4]) -> f32 {
     let w = (a[2].min(b[2]) - a[0].max(b[0])).max(0.0);
     let h = (a[3].min(b[3]) - a[1].max(b[1])).max(0.0);

@@ -263,8 +263,17 @@ fn objects_cli_frames_without_scan_exit_nothing_produced() {
             .output()
             .unwrap()
     };
-    // A window too short to hold any LiDAR point: every image is "without scan", nothing placed.
+    // Beyond the rule, the support window (0.25 s by default) places what the synchronised scan
+    // cannot, and says so.
     let out = run(&["--sync-window-s", "0.0000001"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(tmp.path().join("out/observations.csv")).unwrap();
+    let row = csv.lines().nth(1).unwrap();
+    assert!(row.starts_with("front_left,000000.png") && row.ends_with(",0.25"), "{csv}");
+    std::fs::remove_dir_all(tmp.path().join("out")).unwrap();
+    // A window too short to hold any LiDAR point and no support window: every image is "without
+    // scan", nothing placed.
+    let out = run(&["--sync-window-s", "0.0000001", "--support-window-s", "0"]);
     assert_eq!(out.status.code(), Some(4), "{}", String::from_utf8_lossy(&out.stderr));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("out/summary.json")).unwrap()).unwrap();

@@ -3,8 +3,9 @@
 numpy arrays in and out over the Rust library: cameras (`Camera.project`), trajectories
 (`Trajectory.read`, `pose_at`), point files (`read_points` / `write_points`), multi-scale ICP
 (`register`), colorization and QC queries on a project (`Project.open`, `colorize`,
-`backproject`, `intersect`), trajectory evaluation (`evaluate`, evo's numbers), lanes and plots,
-headless rendering (`render_points`) and the simulator (`simulate`). Heavy work releases the GIL;
+`backproject`, `intersect`), objects from 2D detections and the LiDAR (`objects`), trajectory
+evaluation (`evaluate`, evo's numbers), lanes and plots, headless rendering (`render_points`) and
+the simulator (`simulate`). Heavy work releases the GIL;
 `backend="cpu" | "gpu" | "auto"` as on the CLI, one device per process. Every failure of the
 library raises a `georay.Error` subclass with the message the `georay` CLI prints.
 """
@@ -36,6 +37,7 @@ from ._georay import (
     evaluate,
     intersect,
     lanes,
+    objects,
     plots,
     read_points,
     register,
@@ -69,6 +71,7 @@ __all__ = [
     "evaluate",
     "intersect",
     "lanes",
+    "objects",
     "plots",
     "read_points",
     "register",

@@ -251,6 +251,28 @@ def evaluate(
 ) -> Result:
     """APE / RPE (evo's definitions), KITTI drift; the `georay eval --json` keys."""
 
+def objects(
+    project: Project,
+    detections: _Path,
+    out: _Path,
+    *,
+    names: Optional[_Path] = None,
+    coco_annotations: Optional[_Path] = None,
+    central_fraction: float = 0.5,
+    tau_min_m: float = 0.5,
+    tau_relative: float = 0.1,
+    min_points: int = 3,
+    size_correction: bool = True,
+    sync_window_s: float = 0.05,
+    support_window_s: float = 0.25,
+    min_confidence: float = 0.0,
+    min_observations: int = 2,
+    frame_origin: Optional[_Vec3] = None,
+    backend: _Backend = "auto",
+) -> Dict[str, Any]:
+    """3D objects from 2D detections and the synchronised LiDAR (`georay objects --no-views`):
+    the `--json` summary plus "map", the merged objects."""
+
 def lanes(
     project: _Path,
     out: _Path,

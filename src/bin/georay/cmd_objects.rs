@@ -14,13 +14,15 @@ use georay::objects::kitti_frames::{kitti_errors, kitti_frame_ids, label_detecti
 use georay::objects::matching::Warnings;
 use georay::objects::object_map::{merge_observations, MapObject, MergeOptions};
 use georay::objects::observe::Observation;
-use georay::objects::outputs::{objects_csv, objects_geojson, observations_csv, write_text, GeodeticFromWorld};
+use georay::objects::outputs::{objects_csv, write_text};
 use georay::objects::project_run::{observe_project, ObserveOptions};
+use georay::objects::summary::{write_map_files, write_summary, RunReport};
 use georay::project::Project;
 use georay::report::draw::save_png;
 use georay::report::objects_views::{lidar_sample, render_3d_view, render_top_view, MAX_VIEW_POINTS};
 use georay::Backend;
 
+use crate::cmd_objects_model::{check_available, detect_project, ModelArgs};
 use crate::device::Device;
 use crate::exit_code::{Exit, NOTHING_PRODUCED};
 
@@ -42,9 +44,24 @@ pub struct Args {
     /// summary.json.
     #[arg(long)]
     out: PathBuf,
-    /// Class names file for YOLO class ids / COCO category ids.
+    /// Class names file for YOLO class ids / COCO category ids (and --model's classes).
     #[arg(long)]
     names: Option<PathBuf>,
+    /// Run this ONNX detection model (YOLO-style output, [1, 4 + C, N], [1, N, 4 + C] or
+    /// [1, N, 5 + C]) on the project's images instead of reading --detections; its boxes are written
+    /// to OUT/detections.json. Needs --names and a georay built with `--features onnx`.
+    #[arg(long, conflicts_with_all = ["detections", "kitti"])]
+    model: Option<PathBuf>,
+    /// --model: candidates below this score are dropped.
+    #[arg(long, default_value_t = 0.25)]
+    model_confidence: f32,
+    /// --model: same-class boxes overlapping a better one by more than this IoU are suppressed.
+    #[arg(long, default_value_t = 0.45)]
+    model_iou: f32,
+    /// --model: input W,H for a model whose input size is symbolic (default 640,640); images are
+    /// letterboxed into it (aspect kept, grey border).
+    #[arg(long, value_delimiter = ',')]
+    model_input_px: Option<Vec<u32>>,
     /// COCO annotations file (image ids to file names, categories).
     #[arg(long)]
     coco_annotations: Option<PathBuf>,
@@ -65,6 +82,11 @@ pub struct Args {
     /// The synchronised scan: LiDAR points within this many seconds of the image time.
     #[arg(long, default_value_t = 0.05)]
     sync_window_s: f64,
+    /// Beyond the rule: a detection the synchronised scan leaves without support is placed from
+    /// the points within this many seconds (the static scene seen by several scans; small objects
+    /// far away); 0 = off.
+    #[arg(long, default_value_t = 0.25)]
+    support_window_s: f64,
     /// Skip boxes below this confidence.
     #[arg(long, default_value_t = 0.0)]
     min_confidence: f64,
@@ -95,6 +117,10 @@ fn options(args: &Args) -> anyhow::Result<ObserveOptions> {
         anyhow::ensure!(o.len() == 3 && o.iter().all(|v| v.is_finite()), "--frame-origin takes LAT,LON,H");
     }
     anyhow::ensure!(args.sync_window_s > 0.0 && args.sync_window_s.is_finite(), "--sync-window-s must be > 0");
+    anyhow::ensure!(
+        args.support_window_s >= 0.0 && args.support_window_s.is_finite(),
+        "--support-window-s must be >= 0 (0 = off)"
+    );
     Ok(ObserveOptions {
         association: AssociationOptions {
             central_fraction: args.central_fraction,
@@ -105,6 +131,7 @@ fn options(args: &Args) -> anyhow::Result<ObserveOptions> {
         },
         sync_half_window_s: args.sync_window_s,
         min_confidence: args.min_confidence,
+        support_half_window_s: args.support_window_s,
     })
 }
 
@@ -137,6 +164,9 @@ fn write_views(
 }
 
 pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
+    if let Some(model) = &args.model {
+        check_available(model)?;
+    }
     georay::io::check_output_dir(&args.out)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let opts = options(&args)?;
@@ -169,20 +199,37 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         (observations, warnings) = (obs, w);
     } else {
         let project_path = args.project.as_ref().context("give PROJECT.toml (or --kitti DIR)")?;
-        let detections = args.detections.as_ref().context("--detections DIR is required with a project")?;
         let project = Project::load(project_path)?;
         let trajectory = project_trajectory(&project)?;
-        let loaded = load_detections(detections, &load)?;
+        let loaded = match &args.model {
+            Some(model) => {
+                let model_args = ModelArgs {
+                    model,
+                    names: args.names.as_deref(),
+                    confidence: args.model_confidence,
+                    iou: args.model_iou,
+                    input_px: args.model_input_px.as_deref(),
+                };
+                let (file, images) = detect_project(&project, &trajectory, &model_args, &args.out, !args.json)?;
+                extra = json!({"model": model, "model_images": images});
+                files.push(file.clone());
+                load_detections(&file, &LoadOptions::default())?
+            }
+            None => {
+                let detections = args
+                    .detections
+                    .as_ref()
+                    .context("--detections DIR (or --model MODEL.onnx) is required with a project")?;
+                load_detections(detections, &load)?
+            }
+        };
         let run = observe_project(&project, &trajectory, &loaded, backend, &opts)?;
         objects = merge_observations(&run.observations, &merge);
-        let geo = frame_of(&args, &project).map(GeodeticFromWorld::new).transpose()?;
-        files.push(write_text(&args.out, "objects.csv", &objects_csv(&objects, geo.as_ref())?)?);
-        match &geo {
-            Some(g) => files.push(write_text(&args.out, "objects.geojson", &objects_geojson(&objects, g)?)?),
-            None => {
-                tracing::warn!("objects.geojson not written: the project's mapping frame is as_stored; pass --frame-origin LAT,LON,H");
-                extra = json!({"geojson_skipped": "the project's [trajectory] frame is as_stored and --frame-origin was not given"});
-            }
+        let (map_files, map_extra) = write_map_files(&args.out, &objects, frame_of(&args, &project))?;
+        files.extend(map_files);
+        extra["sync"] = json!(run.sync);
+        if let (Some(e), Some(m)) = (extra.as_object_mut(), map_extra.as_object()) {
+            e.extend(m.clone());
         }
         if !args.no_views {
             let paths: Vec<PathBuf> = project.lidars.iter().flat_map(|l| l.paths.clone()).collect();
@@ -191,30 +238,16 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         }
         (observations, warnings) = (run.observations, run.warnings);
     }
-    files.push(write_text(&args.out, "observations.csv", &observations_csv(&observations))?);
-    let supported = observations.iter().filter(|o| o.raw.is_some()).count();
-    let mut per_class = std::collections::BTreeMap::<String, usize>::new();
-    for o in objects.iter().filter(|o| o.confirmed) {
-        *per_class.entry(o.class.clone()).or_default() += 1;
-    }
-    let mut summary = json!({
-        "observations": observations.len(),
-        "with_lidar_support": supported,
-        "no_lidar_support": observations.len() - supported,
-        "objects": objects.len(),
-        "confirmed_objects": objects.iter().filter(|o| o.confirmed).count(),
-        "confirmed_per_class": per_class,
-        "warnings": warnings,
-        "warnings_total": warnings.total(),
-        "backend": format!("{:?}", backend.compute()),
-        "options": opts,
-        "files": files,
-    });
-    if let (Some(s), Some(e)) = (summary.as_object_mut(), extra.as_object()) {
-        s.extend(e.clone());
-    }
+    let report = RunReport {
+        observations: &observations,
+        objects: &objects,
+        warnings: &warnings,
+        backend: format!("{:?}", backend.compute()),
+        options: &opts,
+    };
+    let summary = write_summary(&args.out, &report, files, &extra)?;
     let text = serde_json::to_string_pretty(&summary)?;
-    write_text(&args.out, "summary.json", &text)?;
+    let supported = observations.iter().filter(|o| o.raw.is_some()).count();
     if warnings.total() > 0 {
         tracing::warn!("{} input problems counted (see summary.json warnings)", warnings.total());
     }

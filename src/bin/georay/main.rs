@@ -11,6 +11,7 @@ mod cmd_lanes;
 mod cmd_lanes_show;
 mod cmd_merge;
 mod cmd_objects;
+mod cmd_objects_model;
 mod cmd_odometry;
 mod cmd_plan;
 mod cmd_plots;
