@@ -108,7 +108,8 @@ mod with_feature {
         let file: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("detections.json")).expect(&stderr)).unwrap();
         let images = file["images"].as_array().unwrap();
-        assert!(images.len() > 10, "{} images", images.len());
+        let cameras: std::collections::BTreeSet<&str> = images.iter().map(|i| i["camera"].as_str().unwrap()).collect();
+        assert_eq!(cameras.into_iter().collect::<Vec<_>>(), ["front_left", "front_right", "rear"]);
         for image in images {
             let d = image["detections"].as_array().unwrap();
             assert_eq!(d.len(), 2, "{image}");
