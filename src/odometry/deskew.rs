@@ -55,6 +55,9 @@ impl SweepMotion {
     }
 }
 
+/// Points per parallel task of [`deskew`].
+const DESKEW_CHUNK_POINTS: usize = 8192;
+
 /// Each point (sensor frame at its firing time, `times_s[i]` after the sweep start) in the sensor
 /// frame at `reference_s` after the sweep start. Same order as the input; thread-count independent.
 pub fn deskew(points_m: &[DVec3], times_s: &[f32], motion: &SweepMotion, reference_s: f64) -> Result<Vec<DVec3>> {
@@ -62,10 +65,25 @@ pub fn deskew(points_m: &[DVec3], times_s: &[f32], motion: &SweepMotion, referen
         return Err(Error::InvalidInput(format!("{} point times for {} points", times_s.len(), points_m.len())));
     }
     let reference_from_start = motion.at(reference_s).inverse();
+    // A spinning LiDAR fires its lasers together, so runs of points share a time: each run's pose
+    // is computed once (the same pose, bit for bit, as per point).
     Ok(points_m
-        .par_iter()
-        .zip(times_s.par_iter())
-        .map(|(&p, &t)| (reference_from_start * motion.at(f64::from(t))).transform_point(p))
+        .par_chunks(DESKEW_CHUNK_POINTS)
+        .zip(times_s.par_chunks(DESKEW_CHUNK_POINTS))
+        .flat_map_iter(|(points, times)| {
+            let mut last: Option<(f32, Pose)> = None;
+            points.iter().zip(times).map(move |(&p, &t)| {
+                let pose = match last {
+                    Some((lt, pose)) if lt == t => pose,
+                    _ => {
+                        let pose = reference_from_start * motion.at(f64::from(t));
+                        last = Some((t, pose));
+                        pose
+                    }
+                };
+                pose.transform_point(p)
+            })
+        })
         .collect())
 }
 

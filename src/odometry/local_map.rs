@@ -1,18 +1,28 @@
 //! The bounded local map odometry registers against: a voxel hash of recent scans in the world
-//! frame (as KISS-ICP's `VoxelHashMap`), at most N points per voxel, far voxels dropped.
+//! frame (as KISS-ICP's `VoxelHashMap`), at most N points per voxel, far voxels dropped, with
+//! per-point normals cached between scans.
 
 use foldhash::fast::FixedState;
 use glam::DVec3;
 use hashbrown::HashMap;
+use rayon::prelude::*;
 
-use crate::registration::voxel_key;
+use crate::registration::{normal_from_neighbours, voxel_key, NormalConfig};
 use crate::{Error, Result};
 
-/// One voxel's points, in insertion order.
+/// Neighbours of a normal, the point itself included (as `registration::NormalConfig`'s default).
+const NORMAL_NEIGHBOURS: usize = 10;
+
+/// One voxel's points, in insertion order, and their normals.
 #[derive(Debug, Clone)]
 struct Voxel {
     key: [i64; 3],
     points_m: Vec<DVec3>,
+    /// One per point (None = no plane there), estimated when the voxel held `normals_at` points.
+    normals: Vec<Option<DVec3>>,
+    normals_at: usize,
+    /// The last [`LocalMap::add`] call that added a point here (its dirty mark).
+    touched: u64,
 }
 
 /// A voxel hash map of world points; its size is bounded by `max_points_per_voxel` and by the
@@ -27,6 +37,8 @@ pub struct LocalMap {
     voxels: Vec<Voxel>,
     index: HashMap<[i64; 3], usize, FixedState>,
     points: usize,
+    /// Count of [`LocalMap::add`] calls.
+    adds: u64,
 }
 
 impl LocalMap {
@@ -48,24 +60,98 @@ impl LocalMap {
             voxels: Vec::new(),
             index: HashMap::with_hasher(FixedState::default()),
             points: 0,
+            adds: 0,
         })
     }
 
-    /// Add world points: each goes to its voxel unless that voxel is full (KISS-ICP's rule: the
-    /// first points of a voxel stay, so a static surface is not re-sampled by every scan).
-    pub fn add(&mut self, points_in_world_m: &[DVec3]) {
+    /// Add world points seen from `sensor_m`: each goes to its voxel unless that voxel is full
+    /// (KISS-ICP's rule: the first points of a voxel stay, so a static surface is not re-sampled by
+    /// every scan). Then the normals of every voxel that grew to twice the points its normals were
+    /// estimated with, or filled up, are estimated again (so a voxel's normals are estimated
+    /// about log2(max points) times in its life, not once per scan).
+    ///
+    /// A point's normal comes from its `NORMAL_NEIGHBOURS` nearest map points within the 27 voxels
+    /// around its own (ties by the voxels' order), oriented towards `sensor_m`.
+    pub fn add(&mut self, points_in_world_m: &[DVec3], sensor_m: DVec3) {
+        self.adds += 1;
+        let stamp = self.adds;
+        let mut touched = Vec::new();
         for &p in points_in_world_m {
             let key = voxel_key(p, self.voxel_m);
             let slot = *self.index.entry(key).or_insert_with(|| {
-                self.voxels.push(Voxel { key, points_m: Vec::with_capacity(4) });
+                self.voxels.push(Voxel {
+                    key,
+                    points_m: Vec::with_capacity(4),
+                    normals: Vec::new(),
+                    normals_at: 0,
+                    touched: 0,
+                });
                 self.voxels.len() - 1
             });
             let voxel = &mut self.voxels[slot];
             if voxel.points_m.len() < self.max_points_per_voxel {
                 voxel.points_m.push(p);
                 self.points += 1;
+                if voxel.touched != stamp {
+                    voxel.touched = stamp;
+                    touched.push(slot);
+                }
             }
         }
+        let due: Vec<usize> = touched
+            .iter()
+            .copied()
+            .filter(|&slot| {
+                let v = &self.voxels[slot];
+                let n = v.points_m.len();
+                n >= 2 * v.normals_at || (n == self.max_points_per_voxel && v.normals_at < n)
+            })
+            .collect();
+        let config =
+            NormalConfig { k_neighbours: NORMAL_NEIGHBOURS, sensor_origin_m: sensor_m, ..NormalConfig::default() };
+        let fresh: Vec<Vec<Option<DVec3>>> = due.par_iter().map(|&slot| self.voxel_normals(slot, &config)).collect();
+        for (slot, normals) in due.into_iter().zip(fresh) {
+            let v = &mut self.voxels[slot];
+            v.normals_at = v.points_m.len();
+            v.normals = normals;
+        }
+        // Points added since their voxel's last estimate wait for the next one without a normal.
+        for slot in touched {
+            let v = &mut self.voxels[slot];
+            v.normals.resize(v.points_m.len(), None);
+        }
+    }
+
+    /// Fresh normals of the points of the voxel at `slot`, from the map points of the 27 voxels
+    /// around it.
+    fn voxel_normals(&self, slot: usize, config: &NormalConfig) -> Vec<Option<DVec3>> {
+        let [x, y, z] = self.voxels[slot].key;
+        let mut candidates = Vec::new();
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(&s) = self.index.get(&[x + dx, y + dy, z + dz]) {
+                        candidates.extend_from_slice(&self.voxels[s].points_m);
+                    }
+                }
+            }
+        }
+        let k = NORMAL_NEIGHBOURS.min(candidates.len());
+        let mut order: Vec<(f64, u32)> = Vec::with_capacity(candidates.len());
+        self.voxels[slot]
+            .points_m
+            .iter()
+            .map(|&p| {
+                order.clear();
+                order.extend(candidates.iter().enumerate().map(|(i, &c)| ((c - p).length_squared(), i as u32)));
+                if k < order.len() {
+                    order.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                }
+                let nearest = &mut order[..k];
+                nearest.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                normal_from_neighbours(p, nearest.iter().map(|&(_, i)| candidates[i as usize]), config)
+            })
+            .collect()
     }
 
     /// Drop the voxels whose first point lies farther than the max distance from `sensor_m`.
@@ -113,6 +199,17 @@ impl LocalMap {
         self.points == 0
     }
 
+    /// Every point with its cached normal, in [`Self::points_m`]'s order.
+    pub fn points_and_normals(&self) -> (Vec<DVec3>, Vec<Option<DVec3>>) {
+        let mut points = Vec::with_capacity(self.points);
+        let mut normals = Vec::with_capacity(self.points);
+        for v in &self.voxels {
+            points.extend_from_slice(&v.points_m);
+            normals.extend_from_slice(&v.normals);
+        }
+        (points, normals)
+    }
+
     /// Voxels held.
     pub fn voxel_count(&self) -> usize {
         self.voxels.len()
@@ -127,15 +224,51 @@ mod tests {
     fn voxels_cap_their_points_and_far_voxels_go() {
         let mut map = LocalMap::new(1.0, 3, 10.0).unwrap();
         let near: Vec<DVec3> = (0..10).map(|i| DVec3::new(0.5, 0.5, 0.05 * f64::from(i))).collect();
-        map.add(&near);
+        map.add(&near, DVec3::ZERO);
         assert_eq!((map.len(), map.voxel_count()), (3, 1), "one voxel keeps its first three points");
-        map.add(&[DVec3::new(20.5, 0.5, 0.5), DVec3::new(-3.5, 0.5, 0.5)]);
+        map.add(&[DVec3::new(20.5, 0.5, 0.5), DVec3::new(-3.5, 0.5, 0.5)], DVec3::ZERO);
         assert_eq!(map.voxel_count(), 3);
         map.remove_far_from(DVec3::ZERO);
         assert_eq!((map.len(), map.voxel_count()), (4, 2), "the voxel 20 m away is dropped");
         assert_eq!(map.points_m()[..3], near[..3]);
         // The swap-removal kept the index right: adding to the moved voxel finds it.
-        map.add(&[DVec3::new(-3.4, 0.4, 0.4)]);
+        map.add(&[DVec3::new(-3.4, 0.4, 0.4)], DVec3::ZERO);
         assert_eq!((map.len(), map.voxel_count()), (5, 2));
+    }
+
+    #[test]
+    fn cached_normals_are_the_plane_normals_and_refresh_as_voxels_double() {
+        // A tilted plane z = 0.2 x + 5, sampled on a 0.25 m lattice, seen from above at 10 m.
+        let plane = |x: f64, y: f64| DVec3::new(x, y, 0.2 * x + 5.0);
+        let truth = DVec3::new(-0.2, 0.0, 1.0).normalize();
+        let mut map = LocalMap::new(1.0, 40, 100.0).unwrap();
+        let batch = |offset: f64| -> Vec<DVec3> {
+            (0..16)
+                .flat_map(|i| (0..16).map(move |j| plane(0.25 * f64::from(i) + offset, 0.25 * f64::from(j) + offset)))
+                .collect()
+        };
+        map.add(&batch(0.0), DVec3::new(2.0, 2.0, 15.0));
+        let (points, normals) = map.points_and_normals();
+        assert_eq!(points.len(), normals.len());
+        let inner: Vec<DVec3> = points
+            .iter()
+            .zip(&normals)
+            .filter(|(p, _)| (0.6..3.0).contains(&p.x) && (0.6..3.0).contains(&p.y))
+            .map(|(_, n)| n.expect("a plane point has a normal"))
+            .collect();
+        assert!(!inner.is_empty());
+        for n in &inner {
+            assert!(n.dot(truth) > 1.0 - 1e-9, "normal {n:?} faces the sensor along the plane normal");
+        }
+        // A second batch in the same voxels (16 + 16 of at most 40 points): the voxels doubled, so every normal is fresh
+        // (none waits without one); a third tiny batch leaves its points without normals.
+        map.add(&batch(0.125), DVec3::new(2.0, 2.0, 15.0));
+        let (_, normals) = map.points_and_normals();
+        let interior = normals.iter().filter(|n| n.is_some()).count();
+        assert!(interior > normals.len() * 9 / 10, "{interior} of {}", normals.len());
+        map.add(&[plane(1.51, 1.52)], DVec3::new(2.0, 2.0, 15.0));
+        let (_, after) = map.points_and_normals();
+        assert_eq!(after.len(), normals.len() + 1);
+        assert_eq!(after.iter().filter(|n| n.is_none()).count(), normals.iter().filter(|n| n.is_none()).count() + 1);
     }
 }

@@ -9,6 +9,8 @@ mod imu_motion;
 mod local_map;
 mod map_writer;
 mod pipeline;
+mod run;
+mod scan_record;
 mod sequence;
 mod validate;
 
@@ -18,6 +20,8 @@ pub use imu_log::{ImuLog, ImuLogWarnings, ImuReading, IMU_CSV_HEADER};
 pub use imu_motion::ImuMotion;
 pub use local_map::LocalMap;
 pub use map_writer::MapWriter;
-pub use pipeline::{Odometry, PredictionSource, RegistrationSummary, ScanOutput, ScanRecord, ScanStatus};
+pub use pipeline::Odometry;
+pub use run::{run_odometry, ImuSource, OdometryRunOptions, OdometryRunSummary, ODOMETRY_OUTPUTS};
+pub use scan_record::{PredictionSource, RegistrationSummary, ScanOutput, ScanRecord, ScanStatus};
 pub use sequence::{pose_from_json, read_sequence_json, KittiSequence, Scan, SequenceInfo};
 pub use validate::{check_motion, check_registration, yaw_and_angle_deg};

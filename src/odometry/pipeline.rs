@@ -2,98 +2,22 @@
 //! scan against the local map with the multi-scale ICP, validate, update the filter, grow the map.
 
 use glam::DVec3;
-use serde::Serialize;
 
 use super::config::OdometryConfig;
 use super::deskew::{deskew, SweepMotion};
 use super::imu_motion::ImuMotion;
 use super::local_map::LocalMap;
+use super::scan_record::{PredictionSource, RegistrationSummary, ScanOutput, ScanRecord, ScanStatus};
 use super::sequence::Scan;
 use super::validate::{check_motion, check_registration, yaw_and_angle_deg};
 use crate::ekf::rotvec_from_quat;
 use crate::geometry::linalg::rotation_from_rotvec;
 use crate::geometry::Pose;
 use crate::gpu::ResolvedBackend;
-use crate::registration::{register, voxel_downsample, IcpConfig, MultiScaleConfig, RegistrationResult};
+use crate::registration::{
+    register_with_target_normals, voxel_downsample, IcpConfig, MultiScaleConfig, RegistrationResult,
+};
 use crate::Result;
-
-/// What happened to a scan.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ScanStatus {
-    /// The first scan: it defines the world frame and starts the map.
-    First,
-    /// Registered and validated: its pose is the registration's.
-    Accepted,
-    /// Registration failed or was invalid: its pose is the prediction's.
-    Rejected,
-    /// Missing, unreadable or empty: its pose is the prediction's.
-    Skipped,
-}
-
-/// Where a scan's prediction came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PredictionSource {
-    /// Nothing to predict from (the first scan).
-    None,
-    /// The IMU filter.
-    Imu,
-    /// The last accepted motion, repeated.
-    ConstantVelocity,
-}
-
-/// The registration numbers of a scan.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct RegistrationSummary {
-    pub iterations: usize,
-    pub fitness: f64,
-    pub inlier_rmse_m: f64,
-    pub correspondences: usize,
-    pub converged: bool,
-    pub degenerate: bool,
-}
-
-/// One line of the per-scan log.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ScanRecord {
-    pub scan: usize,
-    pub time_s: f64,
-    pub status: ScanStatus,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub reason: Option<String>,
-    pub prediction: PredictionSource,
-    /// True when ICP started from the last accepted motion because the prediction broke a limit.
-    pub init_fallback: bool,
-    pub deskewed: bool,
-    /// Points read, then used for registration (range-cropped, downsampled).
-    pub points_read: usize,
-    pub points_used: usize,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub registration: Option<RegistrationSummary>,
-    /// Motion from the previous scan's pose: metres, yaw degrees (about the LiDAR's z axis).
-    pub step_m: f64,
-    pub step_yaw_deg: f64,
-    /// How far the result moved from the ICP start, metres and degrees.
-    pub correction_m: f64,
-    pub correction_deg: f64,
-    /// Normalised innovation squared of the filter update (6 degrees of freedom).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub nis: Option<f64>,
-    pub map_points: usize,
-    /// The scan's pose, `lidar0_from_lidar` at its sweep start.
-    #[serde(skip)]
-    pub world_from_lidar: Pose,
-}
-
-/// A processed scan: its record and, for a scan that went into the map, its deskewed points in
-/// the world frame with their reflectance.
-#[derive(Debug, Clone)]
-pub struct ScanOutput {
-    pub record: ScanRecord,
-    pub points_in_world_m: Vec<DVec3>,
-    pub reflectance: Vec<f32>,
-}
 
 /// Scan-to-map LiDAR(-inertial) odometry over a sequence, one scan at a time.
 #[derive(Debug)]
@@ -277,8 +201,10 @@ impl Odometry {
                 Err(_) => (cv_pose, true),
             };
             record.init_fallback = fallback;
-            let map_points = self.map.points_m();
-            match register(&source_points, &map_points, init, &self.registration, ResolvedBackend::cpu()) {
+            let (map_points, map_normals) = self.map.points_and_normals();
+            let cpu = ResolvedBackend::cpu();
+            match register_with_target_normals(&source_points, &map_points, &map_normals, init, &self.registration, cpu)
+            {
                 Err(e) => {
                     record.reason = Some(format!("registration failed: {e}"));
                     None
@@ -319,13 +245,13 @@ impl Odometry {
                     record.deskewed = true;
                 }
                 self.map.clear();
-                self.map.add(&voxel_downsample(&first, self.config.scan_voxel_m)?);
+                self.map.add(&voxel_downsample(&first, self.config.scan_voxel_m)?, DVec3::ZERO);
                 out.points_in_world_m = first;
                 out.reflectance = first_reflectance;
             }
         }
         let world: Vec<DVec3> = source_points.iter().map(|&p| pose.transform_point(p)).collect();
-        self.map.add(&world);
+        self.map.add(&world, pose.translation);
         self.map.remove_far_from(pose.translation);
         if record.status != ScanStatus::First || self.first_scan.is_none() {
             // (A first scan with times is written once deskewed, with the first accepted scan.)

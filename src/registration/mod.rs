@@ -17,9 +17,10 @@ use serde::Serialize;
 
 pub use icp::{icp, IcpConfig, IcpMethod};
 pub use multiscale::{
-    register, MultiScaleConfig, Registration, RegistrationTimings, StageTimings, COARSE_CORRESPONDENCE_PER_VOXEL,
+    register, register_with_target_normals, MultiScaleConfig, Registration, RegistrationTimings, StageTimings,
+    COARSE_CORRESPONDENCE_PER_VOXEL,
 };
-pub use normals::{estimate_normals, NormalConfig};
+pub use normals::{estimate_normals, normal_from_neighbours, NormalConfig};
 pub use outliers::{remove_outliers_with_normals, remove_statistical_outliers, CleanedWithNormals, OutlierConfig};
 pub use target::IcpTarget;
 pub use voxel::{voxel_downsample, voxel_downsample_weighted, voxel_downsample_with_normals, voxel_key};

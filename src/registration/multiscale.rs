@@ -173,6 +173,7 @@ impl FineCloud {
 fn finest_clouds(
     source_m: &[DVec3],
     target_m: &[DVec3],
+    target_normals: Option<&[Option<DVec3>]>,
     voxel_m: f64,
     config: &MultiScaleConfig,
 ) -> Result<(FineCloud, FineCloud)> {
@@ -192,6 +193,15 @@ fn finest_clouds(
     };
     // The target's normals come out of the outlier pass when it runs (one shared k-NN pass), for a
     // point-to-point run too: the final degeneracy check reads them (`icp::summarise`).
+    // Given per-point normals, the target is only downsampled (its normals count-weighted means).
+    if let Some(normals) = target_normals {
+        let (source, target) = rayon::join(
+            || downsample(source_m).and_then(clean_source),
+            || voxel_downsample_with_normals(target_m, None, normals, voxel_m),
+        );
+        let t = target?;
+        return Ok((source?, FineCloud { points_m: t.points_m, counts: t.weights, normals: Some(t.normals) }));
+    }
     let clean_target = |cloud: FineCloud| -> Result<FineCloud> {
         match (&config.outliers, plane) {
             (Some(o), _) => {
@@ -220,6 +230,39 @@ pub fn register(
     config: &MultiScaleConfig,
     backend: ResolvedBackend,
 ) -> Result<Registration> {
+    register_inner(source_m, target_m, None, target_from_source_init, config, backend)
+}
+
+/// [`register`] onto a target that brings its own per-point normals (one per point, `None` =
+/// unusable; a shared orientation convention, since downsampling averages them): no neighbour
+/// search and no outlier pass on the target (a caller that caches normals, like odometry's local
+/// map, saves the per-call k-NN pass that dominates a large target's registration).
+pub fn register_with_target_normals(
+    source_m: &[DVec3],
+    target_m: &[DVec3],
+    target_normals: &[Option<DVec3>],
+    target_from_source_init: Pose,
+    config: &MultiScaleConfig,
+    backend: ResolvedBackend,
+) -> Result<Registration> {
+    if target_normals.len() != target_m.len() {
+        return Err(Error::InvalidInput(format!(
+            "{} target normals for {} target points",
+            target_normals.len(),
+            target_m.len()
+        )));
+    }
+    register_inner(source_m, target_m, Some(target_normals), target_from_source_init, config, backend)
+}
+
+fn register_inner(
+    source_m: &[DVec3],
+    target_m: &[DVec3],
+    target_normals: Option<&[Option<DVec3>]>,
+    target_from_source_init: Pose,
+    config: &MultiScaleConfig,
+    backend: ResolvedBackend,
+) -> Result<Registration> {
     let gpu = backend.kernel_device();
     if source_m.is_empty() || target_m.is_empty() {
         return Err(Error::InvalidInput(format!(
@@ -237,7 +280,7 @@ pub fn register(
     // weighted by their raw point counts (the raw centroid where voxels nest, close to it elsewhere:
     // unweighted centroids of centroids once made the 2.5x stage cycle without converging), and a
     // coarse target's normals are the count-weighted mean of its fine points' normals.
-    let (fine_source, fine_target) = finest_clouds(source_m, target_m, finest_voxel_m, config)?;
+    let (fine_source, fine_target) = finest_clouds(source_m, target_m, target_normals, finest_voxel_m, config)?;
     let plane = config.icp.method == IcpMethod::PointToPlane;
     let finest_s = seconds_since(&mut clock);
     let mut stages = Vec::with_capacity(config.scales.len());

@@ -118,7 +118,10 @@ pub(crate) fn normals_from_neighbour_lists(
         .collect()
 }
 
-fn normal_from_neighbours(
+/// The normal at `point_m` from its neighbourhood (the point itself included when it is one of
+/// them): the covariance's smallest eigenvector, oriented towards `config.sensor_origin_m`; `None`
+/// for fewer than three neighbours or a neighbourhood that is a line or a point.
+pub fn normal_from_neighbours(
     point_m: DVec3,
     neighbours_m: impl Iterator<Item = DVec3> + Clone,
     config: &NormalConfig,

@@ -1,12 +1,8 @@
 //! `georay odometry SEQUENCE --out DIR`: LiDAR(-inertial) odometry of a KITTI-style sequence.
 
-use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::Context;
-use georay::io::AtomicFile;
-use georay::odometry::{ImuLog, ImuMotion, KittiSequence, MapWriter, Odometry, OdometryConfig, ScanStatus};
-use georay::trajectory::{kitti::write_kitti, tum::write_tum, Trajectory};
+use georay::odometry::{run_odometry, ImuSource, KittiSequence, OdometryConfig, OdometryRunOptions};
 
 use crate::exit_code::{self, Exit};
 
@@ -62,8 +58,6 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let seq = KittiSequence::open(&args.input)?;
-    georay::io::check_output_dir(&args.out)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let config = OdometryConfig {
         registration_voxel_m: args.voxel_m,
         scan_voxel_m: args.voxel_m,
@@ -74,114 +68,40 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         deskew: !args.no_deskew,
         ..OdometryConfig::default()
     };
-    let count = args.scans.map_or(seq.times_s.len(), |n| n.min(seq.times_s.len()));
-    let imu_path = if args.lidar_only { None } else { args.imu.clone().or_else(|| seq.imu_path.clone()) };
-    let mut imu_warnings = None;
-    let imu = match &imu_path {
-        None => None,
-        Some(path) => {
-            let log = ImuLog::read_csv(path, seq.info.time_origin_s)?;
-            let (first, last) = log.span_s();
-            let (t0, t1) = (seq.times_s[0], seq.times_s[count - 1]);
-            if last < t0 || first > t1 {
-                return Err(georay::Error::format(
-                    path,
-                    None,
-                    format!(
-                        "the IMU log spans [{first:.3}, {last:.3}] s of the sequence's time base (after time_origin_s \
-                         {}), which misses every scan ([{t0:.3}, {t1:.3}] s): wrong file or time base?",
-                        seq.info.time_origin_s
-                    ),
-                )
-                .into());
-            }
-            let body_from_lidar = seq.info.body_from_lidar.ok_or_else(|| {
-                georay::Error::format(
-                    &seq.dir,
-                    None,
-                    "IMU odometry needs body_from_lidar in sequence.json (or use --lidar-only)",
-                )
-            })?;
-            imu_warnings = Some(log.warnings);
-            let w = log.warnings;
-            if w.out_of_order + w.duplicates + w.gaps > 0 {
-                tracing::warn!(
-                    "{}: {} samples out of time order and {} repeated stamps dropped; {} gaps over {:.3} s (longest {:.3} s)",
-                    path.display(),
-                    w.out_of_order,
-                    w.duplicates,
-                    w.gaps,
-                    w.gap_threshold_s,
-                    w.longest_gap_s
-                );
-            }
-            let noise = seq.info.imu_noise.unwrap_or_default();
-            Some(ImuMotion::new(log, body_from_lidar, noise))
-        }
+    let imu = match (args.lidar_only, &args.imu) {
+        (true, _) => ImuSource::None,
+        (false, Some(path)) => ImuSource::File(path.clone()),
+        (false, None) => ImuSource::Sequence,
     };
-    let mode = if imu.is_some() { "lidar_inertial" } else { "lidar_only" };
-    let mut odometry = Odometry::new(config.clone(), imu)?;
-    let map_path = args.out.join("map.laz");
-    let mut map = MapWriter::create(&map_path, args.output_voxel_m, args.max_range_m + 10.0)?;
-    let log_path = args.out.join("scans.jsonl");
-    let log_file = AtomicFile::create(&log_path)?;
-    let mut log = std::io::BufWriter::new(log_file.try_clone_file()?);
+    let options = OdometryRunOptions { config, imu, output_voxel_m: args.output_voxel_m, scans: args.scans };
     let bar = crate::progress::bar(!args.json);
-    bar.set_length(count as u64);
-    let started = std::time::Instant::now();
-    let (mut poses, mut counts) = (Vec::with_capacity(count), [0usize; 4]);
-    let mut deskewed = 0;
-    for k in 0..count {
-        let out = odometry.process(k, seq.times_s[k], seq.read_scan(k))?;
-        let r = &out.record;
-        counts[r.status as usize] += 1;
-        deskewed += usize::from(r.deskewed);
-        if let (ScanStatus::Skipped | ScanStatus::Rejected, Some(reason)) = (r.status, &r.reason) {
-            tracing::warn!("scan {k}: {:?}: {reason}", r.status);
-        }
-        if !out.points_in_world_m.is_empty() {
-            map.add(&out.points_in_world_m, &out.reflectance, r.world_from_lidar.translation)?;
-        }
-        serde_json::to_writer(&mut log, r)?;
-        log.write_all(b"\n").with_context(|| log_path.display().to_string())?;
-        poses.push(r.world_from_lidar);
-        bar.inc(1);
-    }
+    bar.set_length(args.scans.map_or(seq.times_s.len(), |n| n.min(seq.times_s.len())) as u64);
+    let (summary, _) = run_odometry(&seq, &args.out, &options, &mut |_| bar.inc(1))?;
     bar.finish_and_clear();
-    let elapsed_s = started.elapsed().as_secs_f64();
-    log.flush().with_context(|| log_path.display().to_string())?;
-    drop(log);
-    log_file.commit()?;
-    let trajectory = Trajectory::new(seq.times_s[..count].to_vec(), poses)?;
-    write_kitti(&args.out.join("trajectory.kitti.txt"), &trajectory)?;
-    write_tum(&args.out.join("trajectory.tum"), &trajectory)?;
-    let most_cells = map.most_cells_held();
-    let map_points = map.finish()?;
-    let [first, accepted, rejected, skipped] = counts;
-    let summary = serde_json::json!({
-        "input": args.input, "out": args.out, "mode": mode, "imu": imu_path, "deskew": config.deskew,
-        "scans": count, "accepted": accepted + first, "rejected": rejected, "skipped": skipped, "deskewed": deskewed,
-        "imu_warnings": imu_warnings, "map_points": map_points, "map_cells_held_max": most_cells,
-        "elapsed_s": elapsed_s, "seconds_per_scan": elapsed_s / count as f64,
-        "outputs": ["trajectory.kitti.txt", "trajectory.tum", "map.laz", "scans.jsonl"],
-    });
     if args.json {
         crate::emit(&serde_json::to_string_pretty(&summary)?)?;
     } else {
         crate::emit(&format!(
-            "{count} scans ({mode}): {} accepted, {rejected} rejected, {skipped} skipped, {deskewed} deskewed; \
-             {map_points} map points; {:.1} ms per scan\nwrote {}",
-            accepted + first,
-            1e3 * elapsed_s / count as f64,
+            "{} scans ({}): {} accepted, {} rejected, {} skipped, {} deskewed; {} map points; {:.1} ms per scan\nwrote {}",
+            summary.scans,
+            summary.mode,
+            summary.accepted,
+            summary.rejected,
+            summary.skipped,
+            summary.deskewed,
+            summary.map_points,
+            1e3 * summary.seconds_per_scan,
             args.out.display()
         ))?;
     }
-    if accepted == 0 && count > 1 {
+    if summary.nothing_registered() {
         return Err(Exit {
             code: exit_code::NOTHING_PRODUCED,
             message: format!(
-                "no scan after the first was registered ({rejected} rejected, {skipped} skipped): see {}",
-                log_path.display()
+                "no scan after the first was registered ({} rejected, {} skipped): see {}",
+                summary.rejected,
+                summary.skipped,
+                args.out.join("scans.jsonl").display()
             ),
         }
         .into());
