@@ -16,13 +16,15 @@ VLP-16, no per-point times, no IMU in its KITTI folder). Rows per sequence:
 Deskewing needs per-point times: rows that ask for it on a sequence without .time files say so.
 Figures: KITTI t_err (%) / r_err (deg/100 m) and ATE RMSE (m, no alignment: both start at the truth's
 first pose) from `georay eval --kitti-metric --json`; per-scan wall time (the whole run divided by
-the scans; georay's includes reading the scans and writing the map, KISS-ICP's only register_frame).
+the scans; georay's includes reading the scans and writing the map, KISS-ICP's only register_frame)
+and CPU time per scan (all threads; on a shared machine the CPU time is the steadier figure: Hz on an
+idle 2-core machine is at best 2000 / cpu ms).
 KISS-ICP deskews to the end of the sweep, so its pose k is also scored against the truth at k+1
 (the next sweep's start) and the better of the two is reported.
 Last, the real KITTI scan pair (GEORAY_DATA/kitti_overlapnet_pair): one odometry step of each tool
 against the ground-truth step of its SOURCE.md (0.8588, 0.0465, 0.0222 m in the Velodyne frame).
 """
-import argparse, json, os, shutil, subprocess, sys, tempfile, time
+import argparse, json, os, resource, shutil, subprocess, sys, tempfile, time
 from pathlib import Path
 
 import numpy as np
@@ -60,11 +62,16 @@ def figures(e):
     }
 
 
+def children_cpu_s():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def run_georay(georay, seq, out, extra):
-    start = time.perf_counter()
+    start, cpu0 = time.perf_counter(), children_cpu_s()
     summary = json.loads(run([georay, "odometry", seq, "--out", out, "--json", *extra]))
     wall = time.perf_counter() - start
-    return summary, wall
+    return summary, wall, children_cpu_s() - cpu0
 
 
 def run_kiss(seq, out, deskew, scans):
@@ -75,7 +82,7 @@ def run_kiss(seq, out, deskew, scans):
     cfg.data.max_range = 100.0
     cfg.mapping.voxel_size = cfg.data.max_range / 100.0
     k = KissICP(cfg)
-    poses, spent = [], 0.0
+    poses, spent, cpu = [], 0.0, 0.0
     n = len([l for l in (seq / "times.txt").read_text().splitlines() if l.strip()])
     n = min(n, scans) if scans else n
     for i in range(n):
@@ -84,12 +91,13 @@ def run_kiss(seq, out, deskew, scans):
         ts = np.fromfile(tp, dtype="<f4").astype(np.float64) if tp.exists() else np.zeros(0)
         if len(ts) != len(pts):
             ts = np.zeros(0)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         k.register_frame(pts, ts)
         spent += time.perf_counter() - t0
+        cpu += time.process_time() - c0
         poses.append(k.last_pose.copy())
     write_kitti_poses(out, poses)
-    return n, spent
+    return n, spent, cpu
 
 
 def shifted_times(seq, out, n):
@@ -113,7 +121,7 @@ def kitti_pair(georay, data, work):
     step = read_kitti_poses(out / "trajectory.kitti.txt")[1][:3, 3]
     rows["georay odometry"] = step
     try:
-        n, _ = run_kiss(seq, work / "kitti_pair_kiss.txt", False, 0)
+        run_kiss(seq, work / "kitti_pair_kiss.txt", False, 0)
         rows["kiss-icp"] = read_kitti_poses(work / "kitti_pair_kiss.txt")[1][:3, 3]
     except ImportError:
         pass
@@ -150,26 +158,26 @@ def main():
         has_imu = (seq / "imu.csv").exists()
         has_times = (seq / "velodyne" / "000000.time").exists()
         print(f"\n{seq} (imu.csv: {has_imu}, per-point times: {has_times})")
-        print(f"  {'method':34s} {'t_err %':>8s} {'r_err deg/100m':>15s} {'ATE m':>8s} {'ms/scan':>8s}  note")
+        print(f"  {'method':34s} {'t_err %':>8s} {'r_err deg/100m':>15s} {'ATE m':>8s} {'ms/scan':>8s} {'cpu ms':>7s}  note")
         variants = [("georay lidar-only", ["--lidar-only"]), ("georay lidar-only no-deskew", ["--lidar-only", "--no-deskew"])]
         if has_imu:
             variants += [("georay + IMU", []), ("georay + IMU no-deskew", ["--no-deskew"])]
         for name, extra in variants:
             out = work / f"{seq.name}_{name.replace(' ', '_')}"
-            summary, wall = run_georay(georay, seq, out, extra + extra_scans)
+            summary, wall, cpu = run_georay(georay, seq, out, extra + extra_scans)
             n = summary["scans"]
             times = out / "times.txt"
             Path(times).write_text("".join(l + "\n" for l in (seq / "times.txt").read_text().split()[:n]))
             f = figures(georay_eval(georay, seq, out / "trajectory.kitti.txt", times))
             note = f"{summary['accepted']} accepted, {summary['rejected']} rejected, {summary['deskewed']} deskewed"
             print(f"  {name:34s} {f['t_err_pct'] or float('nan'):8.3f} {f['r_err_deg_per_100m'] or float('nan'):15.4f} "
-                  f"{f['ate_rmse_m'] or float('nan'):8.3f} {1e3 * wall / n:8.1f}  {note}")
+                  f"{f['ate_rmse_m'] or float('nan'):8.3f} {1e3 * wall / n:8.1f} {1e3 * cpu / n:7.1f}  {note}")
         if kiss_version is None:
             continue
         for deskew in (True, False):
             name = "kiss-icp" + ("" if deskew else " no-deskew")
             est = work / f"{seq.name}_{name.replace(' ', '_')}.txt"
-            n, spent = run_kiss(seq, est, deskew, args.scans)
+            n, spent, cpu = run_kiss(seq, est, deskew, args.scans)
             t_start = work / f"{seq.name}_times_start.txt"
             Path(t_start).write_text("".join(l + "\n" for l in (seq / "times.txt").read_text().split()[:n]))
             t_end = work / f"{seq.name}_times_end.txt"
@@ -181,7 +189,7 @@ def main():
                 b = {"t_err_pct": None}
             best, which = (b, "end") if (b["t_err_pct"] or 1e9) < (a["t_err_pct"] or 1e9) else (a, "start")
             print(f"  {name:34s} {best['t_err_pct'] or float('nan'):8.3f} {best['r_err_deg_per_100m'] or float('nan'):15.4f} "
-                  f"{best['ate_rmse_m'] or float('nan'):8.3f} {1e3 * spent / n:8.1f}  scored at the sweep {which}")
+                  f"{best['ate_rmse_m'] or float('nan'):8.3f} {1e3 * spent / n:8.1f} {1e3 * cpu / n:7.1f}  scored at the sweep {which}")
     data = Path(os.environ.get("GEORAY_DATA", "../shared/data"))
     if (data / "kitti_overlapnet_pair").is_dir():
         kitti_pair(georay, data, work)
