@@ -12,6 +12,7 @@ mod device;
 mod errors;
 mod evaluate;
 mod json;
+mod odometry;
 mod points_io;
 mod project;
 mod register;
@@ -54,6 +55,7 @@ fn _georay(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apps::plots, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_points, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(odometry::odometry, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::_borrows_points, m)?)?;
     m.add_function(wrap_pyfunction!(timing::_rust_register_s, m)?)?;
     m.add_function(wrap_pyfunction!(timing::_rust_project_s, m)?)?;

@@ -291,3 +291,20 @@ def simulate(
     exposure_sigma: float = 0.0,
 ) -> Dict[str, Any]:
     """A synthetic dataset with exact truth (`georay sim`); the defaults are the demo corridor's."""
+
+def odometry(
+    input: _Path,
+    out: _Path,
+    *,
+    imu: Optional[_Path] = None,
+    lidar_only: bool = False,
+    deskew: bool = True,
+    voxel_m: float = 0.5,
+    map_voxel_m: float = 1.0,
+    min_range_m: float = 2.0,
+    max_range_m: float = 100.0,
+    output_voxel_m: float = 0.2,
+    scans: Optional[int] = None,
+) -> Tuple[Result, Trajectory]:
+    """LiDAR(-inertial) odometry of a KITTI-style sequence (`georay odometry`): writes its outputs
+    into `out`; returns the summary and one lidar0_from_lidar pose per scan."""
