@@ -68,7 +68,8 @@ impl LocalMap {
     /// (KISS-ICP's rule: the first points of a voxel stay, so a static surface is not re-sampled by
     /// every scan). Then the normals of every voxel that grew to twice the points its normals were
     /// estimated with, or filled up, are estimated again (so a voxel's normals are estimated
-    /// about log2(max points) times in its life, not once per scan).
+    /// about log2(max points) times in its life, not once per scan); the points added to other
+    /// voxels get their own normal now, so no map point waits without one.
     ///
     /// A point's normal comes from its `NORMAL_NEIGHBOURS` nearest map points within the 27 voxels
     /// around its own (ties by the voxels' order), oriented towards `sensor_m`.
@@ -98,33 +99,35 @@ impl LocalMap {
                 }
             }
         }
-        let due: Vec<usize> = touched
+        // A voxel that doubled (or filled) since its last estimate gets all its normals again; in
+        // the other touched voxels only the points just added get one, from the same neighbourhood
+        // rule, so new geometry at the map's edge constrains the next scan at once.
+        let work: Vec<(usize, usize)> = touched
             .iter()
-            .copied()
-            .filter(|&slot| {
+            .map(|&slot| {
                 let v = &self.voxels[slot];
                 let n = v.points_m.len();
-                n >= 2 * v.normals_at || (n == self.max_points_per_voxel && v.normals_at < n)
+                let due = n >= 2 * v.normals_at || (n == self.max_points_per_voxel && v.normals_at < n);
+                (slot, if due { 0 } else { v.normals.len() })
             })
             .collect();
         let config =
             NormalConfig { k_neighbours: NORMAL_NEIGHBOURS, sensor_origin_m: sensor_m, ..NormalConfig::default() };
-        let fresh: Vec<Vec<Option<DVec3>>> = due.par_iter().map(|&slot| self.voxel_normals(slot, &config)).collect();
-        for (slot, normals) in due.into_iter().zip(fresh) {
+        let fresh: Vec<Vec<Option<DVec3>>> =
+            work.par_iter().map(|&(slot, from)| self.voxel_normals(slot, from, &config)).collect();
+        for ((slot, from), normals) in work.into_iter().zip(fresh) {
             let v = &mut self.voxels[slot];
-            v.normals_at = v.points_m.len();
-            v.normals = normals;
-        }
-        // Points added since their voxel's last estimate wait for the next one without a normal.
-        for slot in touched {
-            let v = &mut self.voxels[slot];
-            v.normals.resize(v.points_m.len(), None);
+            if from == 0 {
+                v.normals_at = v.points_m.len();
+            }
+            v.normals.truncate(from);
+            v.normals.extend(normals);
         }
     }
 
-    /// Fresh normals of the points of the voxel at `slot`, from the map points of the 27 voxels
-    /// around it.
-    fn voxel_normals(&self, slot: usize, config: &NormalConfig) -> Vec<Option<DVec3>> {
+    /// Fresh normals of the points `from..` of the voxel at `slot`, from the map points of the 27
+    /// voxels around it.
+    fn voxel_normals(&self, slot: usize, from: usize, config: &NormalConfig) -> Vec<Option<DVec3>> {
         let [x, y, z] = self.voxels[slot].key;
         let mut candidates = Vec::new();
         for dx in -1..=1 {
@@ -138,8 +141,7 @@ impl LocalMap {
         }
         let k = NORMAL_NEIGHBOURS.min(candidates.len());
         let mut order: Vec<(f64, u32)> = Vec::with_capacity(candidates.len());
-        self.voxels[slot]
-            .points_m
+        self.voxels[slot].points_m[from..]
             .iter()
             .map(|&p| {
                 order.clear();
@@ -261,7 +263,7 @@ mod tests {
             assert!(n.dot(truth) > 1.0 - 1e-9, "normal {n:?} faces the sensor along the plane normal");
         }
         // A second batch in the same voxels (16 + 16 of at most 40 points): the voxels doubled, so every normal is fresh
-        // (none waits without one); a third tiny batch leaves its points without normals.
+        // (none waits without one); a third tiny batch gets its normal at once, from its neighbours.
         map.add(&batch(0.125), DVec3::new(2.0, 2.0, 15.0));
         let (_, normals) = map.points_and_normals();
         let interior = normals.iter().filter(|n| n.is_some()).count();
@@ -269,6 +271,9 @@ mod tests {
         map.add(&[plane(1.51, 1.52)], DVec3::new(2.0, 2.0, 15.0));
         let (_, after) = map.points_and_normals();
         assert_eq!(after.len(), normals.len() + 1);
-        assert_eq!(after.iter().filter(|n| n.is_none()).count(), normals.iter().filter(|n| n.is_none()).count() + 1);
+        assert_eq!(after.iter().filter(|n| n.is_none()).count(), normals.iter().filter(|n| n.is_none()).count());
+        let (points, after) = map.points_and_normals();
+        let added = points.iter().position(|p| *p == plane(1.51, 1.52)).expect("the added point is in the map");
+        assert!(after[added].is_some_and(|n| n.dot(truth) > 1.0 - 1e-9), "{:?}", after[added]);
     }
 }

@@ -130,7 +130,7 @@ fn odometry_imu_prediction_carries_dropped_scans_better_than_constant_velocity()
         (18..24).map(|k| ((t17 * truth[k]).translation - (e17 * poses[k]).translation).length()).fold(0.0, f64::max)
     };
     let (imu, cv) = (error_at_drop(&[]), error_at_drop(&["--lidar-only"]));
-    // Measured: IMU 0.277 m, constant velocity 0.370 m (0.233 / 0.374 before the local map cached
+    // Measured: IMU 0.286 m, constant velocity 0.372 m (0.233 / 0.374 before the local map cached
     // its normals, whose slightly different registrations before the gap seed the filter).
     assert!(imu < 0.8 * cv, "worst error of the motion into the gap: IMU {imu:.3} m, constant velocity {cv:.3} m");
 }
