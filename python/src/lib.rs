@@ -13,6 +13,7 @@ mod errors;
 mod evaluate;
 mod json;
 mod objects;
+mod odometry;
 mod points_io;
 mod project;
 mod register;
@@ -56,6 +57,7 @@ fn _georay(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(apps::plots, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_points, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(odometry::odometry, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::_borrows_points, m)?)?;
     m.add_function(wrap_pyfunction!(timing::_rust_register_s, m)?)?;
     m.add_function(wrap_pyfunction!(timing::_rust_project_s, m)?)?;
