@@ -250,6 +250,7 @@ impl Run<'_> {
         let o = self.options;
         let mut sorted_colors = vec![PointColor::default(); cur.len()];
         let medoid = o.policy == ColorPolicy::Medoid;
+        let needs_angle = matches!(o.policy, ColorPolicy::BestAngle | ColorPolicy::Weighted);
         let mut sorted_views = if medoid { vec![NearestViews::default(); cur.len()] } else { Vec::new() };
         let (mut scratch, mut projected) = (Vec::new(), Vec::new());
         let times = buffered.times_s.as_deref();
@@ -315,7 +316,12 @@ impl Run<'_> {
                         counts.1 += 1;
                         let in_camera = im.camera_from_world.transform_point(binned.positions_m[j]);
                         let range_m = in_camera.length();
-                        let off_axis_rad = (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos();
+                        // Only the angle policies read the off-axis angle (acos was 5 % of a run).
+                        let off_axis_rad = if needs_angle {
+                            (in_camera.z / range_m.max(1e-12)).clamp(-1.0, 1.0).acos()
+                        } else {
+                            f64::NAN
+                        };
                         let rgb = sample.rgb;
                         let seen = Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad };
                         pc.add(o.policy, &seen);

@@ -174,69 +174,7 @@ pub fn build_depth_map(
     build_depth_map_and_projection(gpu, camera, camera_from_world, points_in_world, splat_radius_px).map(|(m, _)| m)
 }
 
-/// Edge of the cubic cells a chunk's points are binned in for per-image culling, metres.
-pub const CULL_CELL_M: f64 = 2.0;
-
-/// One cell of [`BinnedPoints`]: a range of its reordered points and their bounding sphere.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PointBin {
-    /// First point (index into [`BinnedPoints::positions_m`]).
-    pub start: usize,
-    /// One past the last point.
-    pub end: usize,
-    /// Centre of the points' bounding box, mapping frame.
-    pub centre_m: DVec3,
-    /// Half the box's diagonal (infinite for the bin of non-finite points: never culled).
-    pub radius_m: f64,
-}
-
-/// A chunk's points grouped by [`CULL_CELL_M`] cells (cell order, then input order), so an image
-/// projects only the cells its frustum may contain.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct BinnedPoints {
-    /// Positions in cell order.
-    pub positions_m: Vec<DVec3>,
-    /// `order[j]` = index in the chunk of `positions_m[j]`.
-    pub order: Vec<usize>,
-    /// The cells, in order, covering `positions_m` exactly.
-    pub bins: Vec<PointBin>,
-}
-
-impl BinnedPoints {
-    /// Bin `points` (deterministic: a total order on (cell, index)).
-    pub fn new(points: &[DVec3]) -> Self {
-        let key = |i: usize| {
-            let p = points[i];
-            if !p.is_finite() {
-                return (1u8, 0i64, 0i64, 0i64, i);
-            }
-            let c = (p / CULL_CELL_M).floor();
-            (0u8, c.x as i64, c.y as i64, c.z as i64, i)
-        };
-        let mut keys: Vec<_> = (0..points.len()).into_par_iter().map(key).collect();
-        keys.par_sort_unstable();
-        let order: Vec<usize> = keys.iter().map(|k| k.4).collect();
-        let positions_m: Vec<DVec3> = order.iter().map(|&i| points[i]).collect();
-        let mut bins = Vec::new();
-        let mut start = 0;
-        while start < keys.len() {
-            let cell = |k: &(u8, i64, i64, i64, usize)| (k.0, k.1, k.2, k.3);
-            let first = cell(&keys[start]);
-            let end = start + keys[start..].iter().take_while(|k| cell(k) == first).count();
-            let (lo, hi) = positions_m[start..end]
-                .iter()
-                .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(a, b), p| {
-                    (a.min(*p), b.max(*p))
-                });
-            let finite = keys[start].0 == 0;
-            let (centre_m, radius_m) =
-                if finite { ((lo + hi) * 0.5, (hi - lo).length() * 0.5) } else { (DVec3::ZERO, f64::INFINITY) };
-            bins.push(PointBin { start, end, centre_m, radius_m });
-            start = end;
-        }
-        Self { positions_m, order, bins }
-    }
-}
+pub use super::point_bins::{BinnedPoints, PointBin, CULL_CELL_M};
 
 /// One image's projection set-up: the kernel parameters, the local origin (camera centre, as
 /// [`project_world_points`] uses) and a conservative frustum for culling bins.
@@ -298,16 +236,30 @@ impl ImageView {
         scratch: &mut Vec<f32>,
         out: &mut Vec<ProjectedPoint>,
     ) -> Result<Vec<(usize, usize)>> {
-        scratch.clear();
         let mut kept = Vec::new();
         let base = out.len();
         let mut offset = base;
         for (i, bin) in points.bins.iter().enumerate().filter(|(_, b)| self.may_see(b)) {
             kept.push((i, offset));
             offset += bin.end - bin.start;
-            let slice = points.positions_m.get(bin.start..bin.end).unwrap_or_default();
-            scratch.extend(slice.iter().flat_map(|p| self.origin.to_local_f32(*p).to_array()));
         }
+        // The kept bins' local coordinates, filled in parallel (per point, so the same values
+        // whatever the thread count): one disjoint xyz slice per bin.
+        scratch.clear();
+        scratch.resize((offset - base) * 3, 0.0);
+        let mut jobs = Vec::with_capacity(kept.len());
+        let mut rest = scratch.as_mut_slice();
+        for &(i, _) in &kept {
+            let slice = points.bins.get(i).and_then(|b| points.positions_m.get(b.start..b.end)).unwrap_or_default();
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(slice.len() * 3);
+            jobs.push((head, slice));
+            rest = tail;
+        }
+        jobs.into_par_iter().with_min_len(16).for_each(|(xyz, slice)| {
+            for (o, p) in xyz.chunks_exact_mut(3).zip(slice) {
+                o.copy_from_slice(&self.origin.to_local_f32(*p).to_array());
+            }
+        });
         match gpu {
             Some((ctx, pipeline)) => out.extend(pipeline.dispatch(ctx, &self.params, scratch)?),
             None => {

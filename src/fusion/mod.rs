@@ -16,6 +16,7 @@ pub mod depth_map;
 pub mod depth_map_separable;
 pub mod image_catalog;
 pub mod intersect;
+pub mod point_bins;
 pub mod project_batch;
 pub mod projection;
 pub mod qc;

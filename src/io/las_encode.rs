@@ -1,6 +1,8 @@
 //! Encoding of point chunks into raw LAS point records (formats 0-3 and 6-8, plus the extra-bytes
 //! fields a writer is set up with).
 
+use rayon::prelude::*;
+
 use super::chunk::{ExtraValues, PointChunk};
 use super::extra_bytes::push_value_bytes;
 
@@ -69,7 +71,6 @@ pub(crate) fn encode_records(
     allow_missing: bool,
     first_record: u64,
 ) -> Result<Vec<u8>, (Option<u64>, String)> {
-    let extended = format_id >= 6;
     let has_gps = matches!(format_id, 1 | 3 | 6 | 7 | 8);
     let has_rgb = matches!(format_id, 2 | 3 | 7 | 8);
     let missing = |what: &str| (None, format!("point format {format_id} needs {what}, the chunk has none"));
@@ -83,8 +84,43 @@ pub(crate) fn encode_records(
     }
     let extras = extra_specs.iter().map(|s| extra_column(chunk, s)).collect::<Result<Vec<_>, _>>();
     let extras = extras.map_err(|m| (None, m))?;
-    let mut out = Vec::with_capacity(chunk.len() * 48);
-    for (i, p) in chunk.positions_m.iter().enumerate() {
+    // Blocks of records encoded in parallel, joined in order; the first bad record (lowest index)
+    // is the one reported, whatever the thread count.
+    let n = chunk.positions_m.len();
+    let starts: Vec<usize> = (0..n).step_by(RECORDS_PER_TASK).collect();
+    let blocks: Vec<_> = starts
+        .into_par_iter()
+        .map(|start| {
+            let end = (start + RECORDS_PER_TASK).min(n);
+            let mut out = Vec::with_capacity((end - start) * 48);
+            encode_range(chunk, start..end, format_id, transforms, &extras, first_record, &mut out).map(|()| out)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(blocks.iter().map(|b| b.as_ref().map_or(0, Vec::len)).sum());
+    for block in blocks {
+        out.extend_from_slice(&block?);
+    }
+    Ok(out)
+}
+
+/// Records per parallel encoding task.
+const RECORDS_PER_TASK: usize = 16 * 1024;
+
+/// Appends the records of points `range` of `chunk` to `out` (see [`encode_records`]).
+fn encode_range(
+    chunk: &PointChunk,
+    range: std::ops::Range<usize>,
+    format_id: u8,
+    transforms: &las::Vector<las::Transform>,
+    extras: &[&ExtraValues],
+    first_record: u64,
+    out: &mut Vec<u8>,
+) -> Result<(), (Option<u64>, String)> {
+    let extended = format_id >= 6;
+    let has_gps = matches!(format_id, 1 | 3 | 6 | 7 | 8);
+    let has_rgb = matches!(format_id, 2 | 3 | 7 | 8);
+    for i in range {
+        let Some(p) = chunk.positions_m.get(i) else { break };
         let record = first_record + i as u64;
         let bad = |m: String| (Some(record), m);
         let (Some(x), Some(y), Some(z)) =
@@ -136,9 +172,9 @@ pub(crate) fn encode_records(
         if format_id == 8 {
             out.extend_from_slice(&0u16.to_le_bytes()); // NIR
         }
-        for values in &extras {
-            push_value_bytes(values, i, &mut out);
+        for values in extras {
+            push_value_bytes(values, i, out);
         }
     }
-    Ok(out)
+    Ok(())
 }

@@ -61,6 +61,14 @@ pub struct LasWriter {
     format_id: u8,
     transforms: las::Vector<las::Transform>,
     points_written: u64,
+    /// LAZ: encoded records not yet handed to the compressor, fewer than one LAZ chunk
+    /// ([`Self::laz_chunk_bytes`]), so every hand-over is whole chunks, which the parallel
+    /// compressor compresses on all threads (a chunk straddling two hand-overs is compressed
+    /// alone on the calling thread). Same bytes either way: each LAZ chunk is compressed on its own.
+    pending: Vec<u8>,
+    /// Bytes of one LAZ chunk of records; 0 = hand every chunk over as it comes (LAS, or LAZ
+    /// with variable-size chunks).
+    laz_chunk_bytes: usize,
 }
 
 impl std::fmt::Debug for LasWriter {
@@ -101,6 +109,8 @@ impl LasWriter {
             format_id: 0,
             transforms: las::Vector::default(),
             points_written: 0,
+            pending: Vec::new(),
+            laz_chunk_bytes: 0,
         })
     }
 
@@ -189,6 +199,12 @@ impl LasWriter {
         let out = self.out.as_ref().ok_or_else(|| Error::InvalidInput("LAS writer already finished".into()))?;
         let file = out.try_clone_file()?;
         let writer = las::Writer::new(BufWriter::new(file), header).map_err(|e| las_error(&self.path, None, e))?;
+        self.laz_chunk_bytes = match writer.header().laz_vlr() {
+            Ok(vlr) if self.compressed && vlr.chunk_size() != u32::MAX => {
+                vlr.chunk_size() as usize * usize::from(writer.header().point_format().len())
+            }
+            _ => 0,
+        };
         self.writer = Some(writer);
         self.format_id = format_id;
         Ok(())
@@ -210,19 +226,41 @@ impl LasWriter {
             self.points_written,
         )
         .map_err(|(record, m)| Error::format(&self.path, record, m))?;
+        let first = self.points_written;
+        self.points_written += chunk.len() as u64;
+        if self.laz_chunk_bytes == 0 {
+            return self.hand_over(bytes, first);
+        }
+        let mut bytes = if self.pending.is_empty() {
+            bytes
+        } else {
+            let mut joined = std::mem::take(&mut self.pending);
+            joined.extend_from_slice(&bytes);
+            joined
+        };
+        let whole = bytes.len() / self.laz_chunk_bytes * self.laz_chunk_bytes;
+        self.pending = bytes.split_off(whole);
+        let record_len = self.writer.as_ref().map_or(1, |w| usize::from(w.header().point_format().len()).max(1));
+        let pending_records = (self.pending.len() / record_len) as u64;
+        self.hand_over(bytes, self.points_written - pending_records - (whole / record_len) as u64)
+    }
+
+    /// Hands raw records (the first is record `first`) to the las writer.
+    fn hand_over(&mut self, bytes: Vec<u8>, first: u64) -> Result<()> {
         let Some(writer) = self.writer.as_mut() else {
             return Ok(());
         };
-        let format = *writer.header().point_format();
-        let mut pd_format = format;
+        if bytes.is_empty() {
+            return Ok(());
+        }
+        let mut pd_format = *writer.header().point_format();
         pd_format.is_compressed = false;
         let data = las::PointDataBuilder::new()
             .with_format(pd_format)
             .with_transforms(self.transforms)
             .build_from_bytes(bytes)
             .map_err(|e| las_error(&self.path, None, e))?;
-        writer.write_points(&data).map_err(|e| las_error(&self.path, Some(self.points_written), e))?;
-        self.points_written += chunk.len() as u64;
+        writer.write_points(&data).map_err(|e| las_error(&self.path, Some(first), e))?;
         Ok(())
     }
 
@@ -231,6 +269,10 @@ impl LasWriter {
         if self.writer.is_none() {
             self.start(&PointChunk::default())?;
         }
+        let pending = std::mem::take(&mut self.pending);
+        let pending_records =
+            pending.len() / self.writer.as_ref().map_or(1, |w| usize::from(w.header().point_format().len()).max(1));
+        self.hand_over(pending, self.points_written - pending_records as u64)?;
         let Some(mut writer) = self.writer.take() else {
             return Ok(0);
         };
