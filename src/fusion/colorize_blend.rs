@@ -107,7 +107,8 @@ pub struct Observation {
     pub time_gap_s: Option<f64>,
     /// Camera-to-point distance, metres.
     pub range_m: f64,
-    /// Angle between the ray and the optical axis, radians.
+    /// Angle between the ray and the optical axis, radians (colorize fills it only for the
+    /// best-angle and weighted policies, NaN otherwise).
     pub off_axis_rad: f64,
 }
 
