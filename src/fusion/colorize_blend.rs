@@ -18,10 +18,12 @@ pub enum ColorPolicy {
     /// Every seeing image blended with weight `cos^2(off-axis angle) / max(range, 1 m)^2`; the
     /// recorded image id is the heaviest one.
     Weighted,
-    /// Robust colour from several views (the default): of the 3 nearest images that see the point,
-    /// the observed colour with the smallest summed L1 distance to the others (the medoid, ties to
-    /// the nearer image; its image is the image id), so one view that sees another surface cannot
-    /// paint the point. 200 m corridor: painted-through 0.57 % (nearest distance 0.85 %).
+    /// Robust colour from several views (the default): of the [`MEDOID_VIEWS`] best-ranked images
+    /// that see the point (images within the occluder window of the point's time first, then the
+    /// nearest), the observed colour with the smallest summed L1 distance to the others (the
+    /// medoid, ties to the nearer image; its image is the image id), so one view that sees another
+    /// surface cannot paint the point. 200 m corridor, surface-level truth (benches/README.md):
+    /// painted-through 1.22 %, visible-uncoloured 0.78 %.
     #[default]
     Medoid,
 }
