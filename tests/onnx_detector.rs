@@ -13,17 +13,12 @@ fn model(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/onnx").join(name)
 }
 
-/// A 20 m corridor with 16 x 16 px images (what the CLI test runs the model on).
-fn tiny_sim(dir: &Path) -> PathBuf {
-    let sim = dir.join("sim");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_georay"))
-        .args(["sim", "--length-m", "20", "--image-size-px", "16", "16", "--no-kitti", "--out"])
-        .arg(&sim)
-        .output()
-        .expect("the georay binary runs");
-    assert!(out.status.success(), "sim: {}", String::from_utf8_lossy(&out.stderr));
-    sim
-}
+// The integration binary's helpers (`tiny_sim`: a 20 m corridor with 16 x 16 px images); this
+// target uses only that one.
+#[allow(dead_code)]
+#[path = "integration/common.rs"]
+mod common;
+use common::tiny_sim;
 
 use georay::objects::onnx_detector::{DetectorOptions, OnnxDetector};
 

@@ -27,7 +27,7 @@ pub use atomic::{write_atomically, write_bytes_atomically, AtomicFile};
 pub use chunk::{ExtraField, ExtraValues, FieldSet, PointChunk};
 pub use extra_bytes::ExtraBytesDescriptor;
 pub use kitti::{read_kitti_bin, write_kitti_bin, KITTI_RECORD_BYTES, REFLECTANCE};
-pub use las_check::SUPPORTED_POINT_FORMATS;
+pub use las_check::{read_up_to, SUPPORTED_POINT_FORMATS};
 pub use las_chunks::{las_chunk_index, LasChunkIndex, LasChunkSpan};
 pub use las_encode::{ExtraFieldSpec, ExtraType};
 pub use las_read::{CrsVlr, GpsTimeType, LasInfo, LasReader, VlrInfo};

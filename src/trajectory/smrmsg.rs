@@ -5,11 +5,11 @@
 //! RMS (arc-minutes, as POSPac writes them). No header. Times must increase; every value finite and
 //! RMS values non-negative.
 
-use std::io::Read;
 use std::path::Path;
 
 use glam::DVec3;
 
+use crate::io::read_up_to;
 use crate::{Error, Result};
 
 /// Bytes per record.
@@ -56,7 +56,7 @@ pub fn read_smrmsg(path: &Path) -> Result<Vec<SmrmsgRecord>> {
     let mut buf = vec![0u8; SMRMSG_RECORD_BYTES * 4096];
     let mut index = 0u64;
     loop {
-        let n = read_full(&mut file, &mut buf).map_err(|e| Error::io(path, e))?;
+        let n = read_up_to(&mut file, &mut buf).map_err(|e| Error::io(path, e))?;
         if n == 0 {
             break;
         }
@@ -87,18 +87,6 @@ pub fn read_smrmsg(path: &Path) -> Result<Vec<SmrmsgRecord>> {
         }
     }
     Ok(out)
-}
-
-/// Fill `buf` as far as the file goes (a multiple of the record size unless the file ends).
-fn read_full(file: &mut std::fs::File, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut n = 0;
-    while n < buf.len() {
-        match file.read(&mut buf[n..])? {
-            0 => break,
-            k => n += k,
-        }
-    }
-    Ok(n)
 }
 
 /// The bytes of `records` as an smrmsg file (the simulator and tests write them).
