@@ -4,10 +4,10 @@
 Starts: the reference transform (koide_gicp_pair/T_target_source.txt, small_gicp's) perturbed by a yaw
 of -30..30 deg (10 deg steps) about the source origin and a horizontal offset of 0 or 2 m along +-x and
 +-y (35 starts). Both tools get the same initial guess `T_ref @ delta` and the same schedule: voxel edges
-2.5, 1.5, 1.0 x VOXEL (0.25 m), max correspondence 3 x the stage's voxel (georay's coarse stages use its
-default, 5; --open3d-coarse-per-voxel 5 gives Open3D the same), at most 50 iterations per stage,
-normals from the 10 nearest neighbours (Open3D: KNN(10) per stage, as georay estimates them once on the
-finest cloud and averages them for coarser ones). A start succeeds when the result is within 0.1 m and
+2.5, 1.5, 1.0 x VOXEL (0.25 m), max correspondence 3 x the stage's voxel (georay's default for every
+stage; --open3d-coarse-per-voxel changes Open3D's coarse stages), at most 50 iterations per stage,
+target normals from the 10 nearest neighbours of each stage's downsampled cloud (both tools; georay's
+`--coarse-normals averaged` averages the finest stage's normals instead). --dense: 117 starts. A start succeeds when the result is within 0.1 m and
 1 deg of the reference. Prints a table per start and the success counts; exits non-zero when georay's
 basin is narrower than Open3D's.
 
@@ -77,6 +77,8 @@ def main():
                     help="extra argument passed to georay register (repeat for each), to compare settings")
     ap.add_argument("--open3d-coarse-per-voxel", type=float, default=3.0,
                     help="Open3D's coarse-stage reach in voxel edges (georay's default is 5; the finest stage is 3 for both)")
+    ap.add_argument("--dense", action="store_true",
+                    help="a denser grid: yaw every 5 deg and offsets of 1 and 2 m (117 starts), to tell settings apart")
     ap.add_argument("--only", choices=("georay", "open3d"), help="run one tool only")
     args = ap.parse_args()
     import open3d as o3d
@@ -86,7 +88,9 @@ def main():
     R = np.loadtxt(os.path.join(d, "T_target_source.txt"))
     src, tgt = o3d.io.read_point_cloud(src_path), o3d.io.read_point_cloud(tgt_path)
     wins = {"georay": 0, "open3d": 0}
-    starts = [(yaw, dx, dy) for yaw in range(-30, 31, 10) for dx, dy in [(0, 0), (2, 0), (-2, 0), (0, 2), (0, -2)]]
+    yaw_step, reaches = (5, (1, 2)) if args.dense else (10, (2,))
+    offsets = [(0, 0)] + [o for r in reaches for o in [(r, 0), (-r, 0), (0, r), (0, -r)]]
+    starts = [(yaw, dx, dy) for yaw in range(-30, 31, yaw_step) for dx, dy in offsets]
     print("| yaw deg | offset m | georay dt m / drot deg | open3d dt m / drot deg |")
     print("|---|---|---|---|")
     with tempfile.TemporaryDirectory() as work:

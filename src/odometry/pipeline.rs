@@ -59,6 +59,9 @@ impl Odometry {
             voxel_m: config.registration_voxel_m,
             icp: IcpConfig { method: config.icp_method, max_iterations: config.max_iterations, ..IcpConfig::default() },
             outliers: None,
+            // The local map brings its own normals, which coarse stages average; 5 voxel edges is the
+            // reach measured for that (the registration's default, 3, is for per-stage normals).
+            coarse_correspondence_per_voxel: 5.0,
             ..MultiScaleConfig::default()
         };
         registration.validate()?;

@@ -17,8 +17,8 @@ use serde::Serialize;
 
 pub use icp::{icp, IcpConfig, IcpMethod};
 pub use multiscale::{
-    register, register_with_target_normals, MultiScaleConfig, Registration, RegistrationTimings, StageTimings,
-    COARSE_CORRESPONDENCE_PER_VOXEL,
+    register, register_with_target_normals, CoarseNormals, MultiScaleConfig, Registration, RegistrationTimings,
+    StageTimings, COARSE_CORRESPONDENCE_PER_VOXEL,
 };
 pub use normals::{estimate_normals, normal_from_neighbours, NormalConfig};
 pub use outliers::{remove_outliers_with_normals, remove_statistical_outliers, CleanedWithNormals, OutlierConfig};

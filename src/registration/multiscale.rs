@@ -19,8 +19,22 @@ use crate::gpu::ResolvedBackend;
 use crate::kernels::icp_reduce::IcpReducePipeline;
 use crate::{Error, Result};
 
-/// Default reach of the coarse stages, in multiples of their voxel edge (benches/registration_basin.py).
-pub const COARSE_CORRESPONDENCE_PER_VOXEL: f64 = 5.0;
+/// Default reach of the coarse stages, in multiples of their voxel edge, with normals estimated per
+/// stage: on the koide pair (benches/registration_basin.py --dense) 3 converged from 112 of 117
+/// starts, 5 from 94 (5 was best, 100, with normals averaged from the finest stage).
+pub const COARSE_CORRESPONDENCE_PER_VOXEL: f64 = 3.0;
+
+/// Where a coarser stage's target normals come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CoarseNormals {
+    /// k-NN PCA on the stage's own downsampled target (as Open3D's multi-scale ICP does): a
+    /// coarse voxel's normal then describes the coarse surface the stage aligns to.
+    #[default]
+    Estimated,
+    /// The count-weighted mean of the finest stage's normals in the voxel (no neighbour search; what
+    /// a target with caller-given normals always uses).
+    Averaged,
+}
 
 /// Options of [`register`].
 #[derive(Debug, Clone, PartialEq)]
@@ -45,6 +59,8 @@ pub struct MultiScaleConfig {
     pub coarse_convergence_rotation_rad: f64,
     /// Target normal estimation (point-to-plane only).
     pub normals: NormalConfig,
+    /// How a coarser stage's target gets its normals when the caller gave none.
+    pub coarse_normals: CoarseNormals,
     /// Statistical outlier removal after the finest downsampling (target; source too with
     /// `outliers_on_source`); None = off.
     pub outliers: Option<OutlierConfig>,
@@ -65,6 +81,7 @@ impl Default for MultiScaleConfig {
             coarse_convergence_per_voxel: 0.01,
             coarse_convergence_rotation_rad: 1e-3,
             normals: NormalConfig::default(),
+            coarse_normals: CoarseNormals::Estimated,
             outliers: Some(OutlierConfig::default()),
             outliers_on_source: false,
         }
@@ -298,6 +315,12 @@ fn register_inner(
             let (s, t) = rayon::join(
                 || voxel_downsample_weighted(&fine_source.points_m, Some(&fine_source.counts), voxel_m),
                 || match fine_target.normals.as_ref().filter(|_| plane) {
+                    Some(_) if target_normals.is_none() && config.coarse_normals == CoarseNormals::Estimated => {
+                        let (points_m, _) =
+                            voxel_downsample_weighted(&fine_target.points_m, Some(&fine_target.counts), voxel_m)?;
+                        let normals = estimate_normals(&points_m, &config.normals)?;
+                        Ok((points_m, normals))
+                    }
                     Some(n) => {
                         voxel_downsample_with_normals(&fine_target.points_m, Some(&fine_target.counts), n, voxel_m)
                             .map(|d| (d.points_m, d.normals))

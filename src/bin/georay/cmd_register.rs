@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use georay::geometry::{matrix_text, pose_from_matrix_text, Pose};
-use georay::registration::{register, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig, Registration};
+use georay::registration::{
+    register, CoarseNormals, IcpConfig, IcpMethod, MultiScaleConfig, OutlierConfig, Registration,
+};
 
 use crate::exit_code::{self, Exit};
 
@@ -15,6 +17,15 @@ enum Method {
     Plane,
     /// Point-to-point.
     Point,
+}
+
+/// Where the coarser stages' target normals come from, on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum CoarseNormalsArg {
+    /// k-NN normals of each stage's own downsampled target.
+    Estimated,
+    /// Count-weighted means of the finest stage's normals.
+    Averaged,
 }
 
 /// Arguments of `georay register`.
@@ -40,6 +51,11 @@ pub struct Args {
     /// (a wider reach there widens the basin of large initial errors).
     #[arg(long, default_value_t = georay::registration::COARSE_CORRESPONDENCE_PER_VOXEL)]
     coarse_correspondence_per_voxel: f64,
+    /// Where the coarser stages' target normals come from: `estimated` from each stage's own
+    /// downsampled cloud (10 nearest neighbours), or `averaged` from the finest stage's normals
+    /// (no neighbour search per stage; faster, a narrower basin).
+    #[arg(long, value_enum, default_value = "estimated")]
+    coarse_normals: CoarseNormalsArg,
     /// ICP iterations at most, per stage.
     #[arg(long, default_value_t = 50)]
     max_iterations: usize,
@@ -57,8 +73,14 @@ pub struct Args {
     /// .ply or .bin by extension), atomically; an existing file is replaced (never an input).
     #[arg(long, value_name = "FILE")]
     aligned_out: Option<PathBuf>,
-    /// Exit 0 even when ICP did not converge (the result is printed either way; by default a run that
-    /// did not converge exits non-zero).
+    /// The least fitness (share of source points with a target point within the final
+    /// correspondence distance) of a usable result. Below it the status is `low_fitness` and the run
+    /// exits non-zero: a start far off (e.g. 20-30 deg of yaw) can settle in a wrong local minimum
+    /// whose iterations converge but that matches only about half of the points. 0 = no check.
+    #[arg(long, default_value_t = 0.6)]
+    min_fitness: f64,
+    /// Exit 0 even when ICP did not converge or its fitness is below --min-fitness (the result is
+    /// printed either way; by default such a run exits non-zero).
     #[arg(long)]
     allow_unconverged: bool,
     /// Exit non-zero when the geometry leaves a direction unconstrained (e.g. a corridor's axis);
@@ -71,6 +93,11 @@ pub struct Args {
 }
 
 pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
+    if !(0.0..=1.0).contains(&args.min_fitness) {
+        return Err(
+            georay::Error::InvalidInput(format!("--min-fitness must be in [0, 1], got {}", args.min_fitness)).into()
+        );
+    }
     if let Some(out) = &args.aligned_out {
         georay::io::point_cloud_output_format(out).context("--aligned-out")?;
         georay::io::check_output(out, &[&args.source, &args.target]).context("--aligned-out")?;
@@ -96,6 +123,10 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         voxel_m: args.voxel_m,
         correspondence_per_voxel: args.correspondence_per_voxel,
         coarse_correspondence_per_voxel: args.coarse_correspondence_per_voxel,
+        coarse_normals: match args.coarse_normals {
+            CoarseNormalsArg::Estimated => CoarseNormals::Estimated,
+            CoarseNormalsArg::Averaged => CoarseNormals::Averaged,
+        },
         icp: IcpConfig {
             method,
             huber_delta_m: args.huber_m,
@@ -124,10 +155,12 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", out.display()))?;
     }
     let matrix = matrix_text(&result.target_from_source);
-    let status = match (result.converged, result.degenerate) {
-        (false, _) => "not_converged",
-        (true, true) => "degenerate",
-        (true, false) => "ok",
+    let low_fitness = result.fitness < args.min_fitness;
+    let status = match (result.converged, low_fitness, result.degenerate) {
+        (false, _, _) => "not_converged",
+        (true, true, _) => "low_fitness",
+        (true, false, true) => "degenerate",
+        (true, false, false) => "ok",
     };
     if args.json {
         let rows: Vec<Vec<f64>> =
@@ -183,6 +216,19 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
             result.iterations, result.fitness
         ))
         .into());
+    }
+    if result.converged && low_fitness {
+        let message = format!(
+            "ICP converged, but only {:.1} % of the source points have a target point within the final \
+             correspondence distance (--min-fitness {}): a wrong local minimum (try a closer --init) or clouds \
+             that barely overlap",
+            100.0 * result.fitness,
+            args.min_fitness
+        );
+        if !args.allow_unconverged {
+            return Err(nothing_usable(format!("{message}; --allow-unconverged accepts the result")).into());
+        }
+        tracing::warn!("{message}");
     }
     if result.degenerate && args.fail_on_degenerate {
         return Err(nothing_usable("degenerate registration (--fail-on-degenerate)".into()).into());

@@ -15,6 +15,7 @@ use glam::{DQuat, DVec3, EulerRot};
 use crate::common::shared_data;
 
 mod backends;
+mod basin;
 mod cli;
 mod failure;
 mod gpu_icp;
