@@ -2,7 +2,7 @@
 # The colorization anchor workload: 4,000,000 points and ~260 images, LAZ in to LAZ out.
 #
 # An open-source occlusion-aware CPU colorizer reports 4 M points x 260 views in about 150 s; the
-# goal for georay on a 2-core machine is under 20 s for the same work. This script builds that work
+# goal for georay on a 2-core machine is under 5 s for the same work (issue 13 item 5; was 20 s). This script builds that work
 # from the simulator: an 880 m corridor (3 cameras, ~88 stations -> ~260 images of 640x400 px), its
 # LiDAR thinned evenly (every n/4M-th point, time order kept) to exactly 4,000,000 points with laspy,
 # then `georay colorize` on it per backend, timed with GNU time (wall, peak RSS).
@@ -19,7 +19,7 @@ WORK=${WORK:-/tmp/georay_colorize_anchor}
 POINTS=${POINTS:-4000000}
 LENGTH_M=${LENGTH_M:-880}
 ANCHOR_S=150
-GOAL_S=20
+GOAL_S=5
 [[ -x $BIN ]] || { echo "build first: cargo build --release (or set BIN)" >&2; exit 1; }
 python3 -c "import laspy, lazrs" 2>/dev/null || { echo "needs: pip install 'laspy[lazrs]'" >&2; exit 1; }
 mkdir -p "$WORK"
@@ -68,15 +68,19 @@ if rc != "0":
     print(f"{backend}: FAILED ({err[-1] if err else 'rc ' + rc})")
     sys.exit(0)
 s = json.load(open(tag + ".json"))
-rss = "n/a"
+rss, cpu = "n/a", "n/a"
 try:
-    kib = re.search(r"Maximum resident set size .kbytes.: ([0-9]+)", open(tag + ".time").read()).group(1)
+    text = open(tag + ".time").read()
+    kib = re.search(r"Maximum resident set size .kbytes.: ([0-9]+)", text).group(1)
     rss = f"{int(kib) / 1024:.0f} MiB"
+    # CPU seconds (user + sys): the fairer figure when other work shares the cores.
+    cpu = sum(float(re.search(rf"{k} time .seconds.: ([0-9.]+)", text).group(1)) for k in ("User", "System"))
+    cpu = f"{cpu:.1f} s"
 except (OSError, AttributeError):
     pass
 print(f"{backend}: wall {wall:.1f} s, {s['points_in'] / wall / 1e6:.2f} M points/s end to end, "
       f"{s['visibility_tests'] / 1e6:.1f} M visibility tests ({s['visibility_tests'] / wall / 1e6:.1f} M/s), "
-      f"images used {s['images_used']}, coloured {s['points_coloured'] / s['points_in']:.1%}, peak RSS {rss}; "
+      f"images used {s['images_used']}, coloured {s['points_coloured'] / s['points_in']:.1%}, CPU {cpu}, peak RSS {rss}; "
       f"anchor {anchor_s} s / ours = {float(anchor_s) / wall:.1f}x, goal {goal_s} s {'met' if wall < float(goal_s) else 'NOT met'}")
 EOF
 done

@@ -4,7 +4,7 @@
 # Env: BIN (default target/release/georay), BACKENDS (default "cpu gpu"), CHUNKS (default
 # "262144 1048576"), WORK (default /tmp/georay_colorize_bench).
 # Per backend and chunk size: wall time, points/s and visibility tests/s from the --json summary,
-# and peak RSS from GNU time (/usr/bin/time, Debian package `time`). Memory should be bounded by
+# and peak RSS and CPU time (user + sys) from GNU time (/usr/bin/time, Debian package `time`). Memory should be bounded by
 # the chunk size (about three chunks plus the images in the time window), not by the corridor
 # length: the corridors (200 m and 400 m by default) are compared at each chunk size. A gpu run on a machine
 # without an adapter fails and is reported as such.
@@ -52,16 +52,20 @@ if rc != "0":
     print(f"{length_m:>5} m  {backend:<3} chunk {int(chunk):>8}: FAILED ({err[-1] if err else 'rc ' + rc})")
     sys.exit(0)
 s = json.load(open(tag + ".json"))
-rss = "n/a"
+rss, cpu = "n/a", "n/a"
 try:
-    m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", open(tag + ".time").read())
+    text = open(tag + ".time").read()
+    m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", text)
     rss = f"{int(m.group(1)) / 1024:.0f} MiB"
-except OSError:
+    # CPU seconds (user + sys) are the fairer figure on a shared machine than the wall time.
+    user, system = (float(re.search(rf"{k} time \(seconds\): ([0-9.]+)", text).group(1)) for k in ("User", "System"))
+    cpu = f"{user + system:.1f} s"
+except (OSError, AttributeError):
     pass
 print(f"{length_m:>5} m  {s['backend']:<3} chunk {int(chunk):>8}: {s['points_in']:>9} points, "
       f"{s['points_coloured'] / max(s['points_in'], 1):.2f} coloured, {s['chunks']:>3} chunks, "
       f"colorize {s['elapsed_s']:.1f} s (wall {wall_s:.1f} s), {s['points_per_s'] / 1e6:.3f} M points/s, "
-      f"{s['visibility_tests_per_s'] / 1e6:.3f} M visibility tests/s, peak RSS {rss}")
+      f"{s['visibility_tests_per_s'] / 1e6:.3f} M visibility tests/s, CPU {cpu}, peak RSS {rss}")
 EOF
     rm -f "$tag.laz"
 }

@@ -27,7 +27,10 @@ use super::depth_map::{depth_growth_per_px, DepthTolerance, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
 use crate::gpu::{GpuContext, ResolvedBackend};
-use crate::io::{open_point_cloud, ExtraField, ExtraValues, LasWriter, PointChunk};
+use crate::io::{
+    with_read_ahead, with_write_behind, ExtraField, ExtraValues, LasWriter, PointChunk, READ_AHEAD_CHUNKS,
+    WRITE_BEHIND_CHUNKS,
+};
 use crate::kernels::visibility_sample::STATUS_VISIBLE;
 use crate::project::Project;
 use crate::{Error, Result};
@@ -39,9 +42,10 @@ pub use super::colorize_output::{colorize_write_options, IMAGE_ID_FIELD, VIEW_CO
 pub struct ColorizeOptions {
     /// Image choice / blend policy.
     pub policy: ColorPolicy,
-    /// Points per streamed chunk (peak memory is about three chunks plus the window's images and
-    /// depth maps; the answer does not depend on it). Default 2^18: 364 MiB peak on the 200 m
-    /// corridor (2^20: 702 MiB), same output bytes.
+    /// Points per streamed chunk (peak memory is the chunks of the occluder window, one read ahead
+    /// and one being written, plus the window's images and depth maps; the answer does not depend
+    /// on it). Default 2^18: 450 MiB peak on the 200 m corridor (2^20: 782 MiB; 100,000: 334 MiB),
+    /// same output bytes.
     pub chunk_points: usize,
     /// Images within this many seconds of a point's time may colour it (per point, so chunking does
     /// not change it). Default 4 s: on the 200 m corridor 2 s per point left 13 % of the visible
@@ -104,14 +108,16 @@ pub fn colorize_file(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
     check_options(options)?;
-    let mut reader = open_point_cloud(input)?;
-    let total = reader.point_count();
-    let mut writer = LasWriter::create(output, colorize_write_options(reader.las_info()))?;
-    let mut next = |n: usize| Ok(reader.next_chunk(n)?.map(|points| StreamChunk { points, color: true }));
-    let summary =
-        colorize_stream(project, &mut next, &mut |c| writer.write_chunk(c), options, backend, total, progress)?;
-    writer.finish()?;
-    Ok(summary)
+    // Decoding the next chunk and encoding the last overlap the colouring (same bytes, in order).
+    with_read_ahead(input, options.chunk_points, READ_AHEAD_CHUNKS, |reader| {
+        let total = reader.point_count;
+        let writer = LasWriter::create(output, colorize_write_options(reader.las_info.as_ref()))?;
+        let mut next = |_: usize| Ok(reader.next_chunk()?.map(|points| StreamChunk { points, color: true }));
+        let (summary, _) = with_write_behind(writer, WRITE_BEHIND_CHUNKS, |emit| {
+            colorize_stream(project, &mut next, emit, options, backend, total, progress)
+        })?;
+        Ok(summary)
+    })
 }
 
 /// Errors for a zero chunk size and negative or non-finite windows, tolerances and angles.
@@ -143,7 +149,7 @@ pub struct StreamChunk {
 pub fn colorize_stream(
     project: &Project,
     next: &mut dyn FnMut(usize) -> Result<Option<StreamChunk>>,
-    emit: &mut dyn FnMut(&PointChunk) -> Result<()>,
+    emit: &mut dyn FnMut(PointChunk) -> Result<()>,
     options: &ColorizeOptions,
     backend: ResolvedBackend,
     total_points: u64,
@@ -190,7 +196,7 @@ pub fn colorize_stream(
         let Some(chunk) = pending.pop_front() else { break };
         if chunk.color {
             let colored = run.color_chunk(&context, at, &chunk.points)?;
-            emit(&colored)?;
+            emit(colored)?;
             run.summary.points_in += chunk.points.len() as u64;
             progress(run.summary.points_in, total_points);
         }
@@ -240,6 +246,8 @@ impl Run<'_> {
             tracing::warn!(chunk = self.summary.chunks, "no image timestamp within the chunk's time window");
         }
         self.cache.retain(&candidates);
+        // Every candidate decoded at once, in parallel (PNG decoding is serial per image).
+        self.cache.decode_ahead(self.catalogue, &candidates, self.options.normalize_exposure);
         self.device_images.retain(&candidates);
         self.depth_maps.retain(&candidates);
         if span.is_none() {

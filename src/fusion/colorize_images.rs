@@ -1,6 +1,9 @@
 //! Colorize inputs beside the image catalogue: decoded images (the camera's mask in alpha) on demand.
 
 use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use rayon::prelude::*;
 
 use super::camera_mask::Mask;
 use super::image_catalog::{CatalogCamera, ImageCatalog};
@@ -52,6 +55,37 @@ pub const EXPOSURE_TARGET_LUMA: f64 = 118.0;
 pub struct ImageCache {
     loaded: BTreeMap<u32, LoadedImage>,
     failed: BTreeMap<u32, String>,
+    /// Decoded by [`ImageCache::decode_ahead`], not asked for yet: the image or why it is unusable.
+    ahead: BTreeMap<u32, Decoded>,
+}
+
+/// A decoded image, or the file and why it cannot be used.
+type Decoded = Result<LoadedImage, Unusable>;
+
+/// Why an image cannot be used: its file, the reason, and whether it failed to decode (else:
+/// the wrong size).
+type Unusable = (PathBuf, String, bool);
+
+/// Decode image `id` of `catalog` (None: no such image or camera).
+fn decode(catalog: &ImageCatalog, id: u32, normalize_exposure: bool) -> Option<Decoded> {
+    let path = catalog.image_path(id as usize)?;
+    let CatalogCamera { camera, mask, .. } = catalog.camera_of(id as usize)?;
+    Some(match read_image(&path) {
+        Ok(img) if img.width() == camera.width_px && img.height() == camera.height_px => {
+            let gain = if normalize_exposure {
+                (EXPOSURE_TARGET_LUMA / mean_luma(&img).max(1.0)).clamp(0.25, 4.0) as f32
+            } else {
+                1.0
+            };
+            Ok(LoadedImage::from_rgb8(&img, gain, mask.as_ref()))
+        }
+        Ok(img) => {
+            let why =
+                format!("{}x{} px, camera expects {}x{}", img.width(), img.height(), camera.width_px, camera.height_px);
+            Err((path, why, false))
+        }
+        Err(e) => Err((path, e.to_string(), true)),
+    })
 }
 
 impl ImageCache {
@@ -61,41 +95,45 @@ impl ImageCache {
         if self.failed.contains_key(&id) {
             return None;
         }
-        if let std::collections::btree_map::Entry::Vacant(slot) = self.loaded.entry(id) {
-            let path = catalog.image_path(id as usize)?;
-            let CatalogCamera { camera, mask, .. } = catalog.camera_of(id as usize)?;
-            match read_image(&path) {
-                Ok(img) if img.width() == camera.width_px && img.height() == camera.height_px => {
-                    let gain = if normalize_exposure {
-                        (EXPOSURE_TARGET_LUMA / mean_luma(&img).max(1.0)).clamp(0.25, 4.0) as f32
-                    } else {
-                        1.0
-                    };
-                    slot.insert(LoadedImage::from_rgb8(&img, gain, mask.as_ref()));
+        if !self.loaded.contains_key(&id) {
+            let decoded = match self.ahead.remove(&id) {
+                Some(decoded) => decoded,
+                None => decode(catalog, id, normalize_exposure)?,
+            };
+            match decoded {
+                Ok(image) => {
+                    self.loaded.insert(id, image);
                 }
-                Ok(img) => {
-                    let why = format!(
-                        "{}x{} px, camera expects {}x{}",
-                        img.width(),
-                        img.height(),
-                        camera.width_px,
-                        camera.height_px
-                    );
+                Err((path, why, false)) => {
                     tracing::warn!(image = %path.display(), %why, "image skipped");
                     self.failed.insert(id, why);
                 }
-                Err(e) => {
-                    tracing::warn!(image = %path.display(), error = %e, "undecodable image skipped");
-                    self.failed.insert(id, e.to_string());
+                Err((path, error, true)) => {
+                    tracing::warn!(image = %path.display(), %error, "undecodable image skipped");
+                    self.failed.insert(id, error);
                 }
             }
         }
         self.loaded.get(&id)
     }
 
+    /// Decode the images of `ids` not decoded yet, in parallel, ahead of [`Self::get`] (which
+    /// then only moves them; warnings and the undecodable count still come from `get`).
+    pub fn decode_ahead(&mut self, catalog: &ImageCatalog, ids: &[u32], normalize_exposure: bool) {
+        let todo: Vec<u32> = ids
+            .iter()
+            .copied()
+            .filter(|id| !self.loaded.contains_key(id) && !self.failed.contains_key(id) && !self.ahead.contains_key(id))
+            .collect();
+        let decoded: Vec<_> =
+            todo.par_iter().filter_map(|&id| Some((id, decode(catalog, id, normalize_exposure)?))).collect();
+        self.ahead.extend(decoded);
+    }
+
     /// Drop decoded images whose id is not in `keep` (bounded memory along the corridor).
     pub fn retain(&mut self, keep: &[u32]) {
         self.loaded.retain(|id, _| keep.binary_search(id).is_ok());
+        self.ahead.retain(|id, _| keep.binary_search(id).is_ok());
     }
 
     /// Images that could not be decoded (or had the wrong size), with the reason.

@@ -3,6 +3,8 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
+use rayon::prelude::*;
+
 use super::depth_map::{BinnedPoints, ImageView};
 use super::visibility::ViewDepth;
 use crate::gpu::GpuContext;
@@ -27,7 +29,7 @@ impl BufferedChunk {
     /// Bin `chunk`'s points and keep their times.
     pub fn new(chunk: &PointChunk) -> Self {
         let binned = BinnedPoints::new(&chunk.positions_m);
-        let times_s = chunk.gps_time_s.as_ref().map(|t| binned.order.iter().map(|&i| t[i]).collect::<Vec<f64>>());
+        let times_s = chunk.gps_time_s.as_ref().map(|t| binned.order.par_iter().map(|&i| t[i]).collect::<Vec<f64>>());
         let span_s = times_s.as_deref().and_then(time_span_s);
         Self { binned, times_s, span_s }
     }

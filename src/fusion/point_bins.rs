@@ -49,7 +49,7 @@ impl BinnedPoints {
         let (order, cells): (Vec<usize>, Vec<u64>) = match packed {
             Some(mut packed) => {
                 packed.par_sort_unstable();
-                packed.iter().map(|&(c, i)| (i as usize, c)).unzip()
+                packed.par_iter().map(|&(c, i)| (i as usize, c)).unzip()
             }
             None => {
                 let mut keys = keys;
@@ -64,8 +64,7 @@ impl BinnedPoints {
                 (keys.iter().map(|k| k.4).collect(), ids)
             }
         };
-        let finite: Vec<bool> = order.iter().map(|&i| points[i].is_finite()).collect();
-        let positions_m: Vec<DVec3> = order.iter().map(|&i| points[i]).collect();
+        let positions_m: Vec<DVec3> = order.par_iter().map(|&i| points[i]).collect();
         let mut bins = Vec::new();
         let mut start = 0;
         while start < cells.len() {
@@ -76,7 +75,7 @@ impl BinnedPoints {
                 .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(a, b), p| {
                     (a.min(*p), b.max(*p))
                 });
-            let finite = finite[start];
+            let finite = positions_m[start].is_finite();
             let (centre_m, radius_m) =
                 if finite { ((lo + hi) * 0.5, (hi - lo).length() * 0.5) } else { (DVec3::ZERO, f64::INFINITY) };
             bins.push(PointBin { start, end, centre_m, radius_m });

@@ -5,6 +5,7 @@ use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::chunk::{FieldSet, PointChunk};
@@ -257,9 +258,8 @@ impl LasReader {
             ));
         }
         self.next_index += n;
-        let positions_m: Vec<DVec3> =
-            data.x().zip(data.y()).zip(data.z()).map(|((x, y), z)| DVec3::new(x, y, z)).collect();
         let record_len = data.record_len();
+        let positions_m = positions_of_records(data.raw_bytes(), record_len, data.transforms());
         let extra_start = record_len - usize::from(data.format().extra_bytes);
         let extra = extra_bytes::decode_fields(&self.info.extra_bytes, data.raw_bytes(), record_len, extra_start);
         Ok(Some(PointChunk {
@@ -273,4 +273,16 @@ impl LasReader {
             extra,
         }))
     }
+}
+
+/// World positions of raw LAS records (X, Y, Z: little-endian i32 at bytes 0, 4, 8 of every
+/// point format), scaled and offset by `t` exactly as `las::PointData::x()` does; in parallel.
+fn positions_of_records(raw: &[u8], record_len: usize, t: &las::Vector<las::Transform>) -> Vec<DVec3> {
+    let coordinate = |r: &[u8], at: usize| match r.get(at..at + 4) {
+        Some(&[a, b, c, d]) => i32::from_le_bytes([a, b, c, d]),
+        _ => 0,
+    };
+    raw.par_chunks_exact(record_len.max(12))
+        .map(|r| DVec3::new(t.x.direct(coordinate(r, 0)), t.y.direct(coordinate(r, 4)), t.z.direct(coordinate(r, 8))))
+        .collect()
 }

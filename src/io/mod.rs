@@ -13,6 +13,7 @@ mod laz_check;
 mod laz_locate;
 mod output_check;
 mod pcd;
+mod pipeline;
 mod ply;
 mod ply_ascii;
 mod ply_binary;
@@ -34,6 +35,7 @@ pub use las_read::{CrsVlr, GpsTimeType, LasInfo, LasReader, VlrInfo};
 pub use las_write::{LasWriteOptions, LasWriter};
 pub use output_check::{check_output, check_output_dir};
 pub use pcd::{read_pcd, read_pcd_meta};
+pub use pipeline::{with_read_ahead, with_write_behind, ReadAhead, READ_AHEAD_CHUNKS, WRITE_BEHIND_CHUNKS};
 pub use ply::{read_ply, write_ply, PlyEncoding};
 pub use raster::{
     read_exr_f32, read_exr_info, read_image, read_image_info, write_exr_f32, ExrChannelInfo, ImageInfo, RasterF32,

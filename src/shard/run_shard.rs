@@ -185,7 +185,7 @@ fn run_tile(
     let colored = colorize_stream(
         project,
         &mut next,
-        &mut |c: &PointChunk| writer.write_chunk(c),
+        &mut |c: PointChunk| writer.write_chunk(&c),
         &options,
         backend,
         own_b - own_a,
