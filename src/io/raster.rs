@@ -22,7 +22,8 @@ pub fn read_image(path: &Path) -> Result<image::RgbImage> {
     if reader.format().is_none() {
         return Err(Error::format(path, None, "not a recognised image (expected PNG or JPEG content)"));
     }
-    Ok(reader.decode().map_err(|e| image_error(path, e))?.to_rgb8())
+    // into_rgb8 moves the pixels of an 8-bit RGB image (the usual case) instead of copying them.
+    Ok(reader.decode().map_err(|e| image_error(path, e))?.into_rgb8())
 }
 
 /// Header facts of an image file.
