@@ -7,6 +7,7 @@ use glam::DVec3;
 use hashbrown::HashMap;
 use rayon::prelude::*;
 
+use super::fine_target::{fine_cells, merge_in_key_order, nests, FineCell, FineTarget};
 use crate::registration::{normal_from_neighbours, voxel_key, NormalConfig};
 use crate::{Error, Result};
 
@@ -23,6 +24,8 @@ struct Voxel {
     normals_at: usize,
     /// The last [`LocalMap::add`] call that added a point here (its dirty mark).
     touched: u64,
+    /// Its finest-registration cells (empty without [`LocalMap::with_fine_voxel`]).
+    fine: Vec<FineCell>,
 }
 
 /// A voxel hash map of world points; its size is bounded by `max_points_per_voxel` and by the
@@ -39,6 +42,8 @@ pub struct LocalMap {
     points: usize,
     /// Count of [`LocalMap::add`] calls.
     adds: u64,
+    /// Edge of the finest registration voxels kept per map voxel (None = not kept).
+    fine_voxel_m: Option<f64>,
 }
 
 impl LocalMap {
@@ -61,7 +66,26 @@ impl LocalMap {
             index: HashMap::with_hasher(FixedState::default()),
             points: 0,
             adds: 0,
+            fine_voxel_m: None,
         })
+    }
+
+    /// Also keep, per map voxel, the finest registration voxels of edge `fine_voxel_m` (see
+    /// [`Self::fine_target`]); an empty map only, and only where they nest in the map voxels
+    /// (`map voxel = 2^k fine_voxel_m`): otherwise the map is returned unchanged.
+    pub fn with_fine_voxel(mut self, fine_voxel_m: f64) -> Self {
+        if self.voxels.is_empty() && nests(fine_voxel_m, self.voxel_m) {
+            self.fine_voxel_m = Some(fine_voxel_m);
+        }
+        self
+    }
+
+    /// The finest target of a registration against the map: what downsampling
+    /// [`Self::points_and_normals`] to the fine voxel gives (bit for bit), from the cells kept per
+    /// map voxel. None without [`Self::with_fine_voxel`].
+    pub fn fine_target(&self) -> Option<FineTarget> {
+        self.fine_voxel_m?;
+        Some(merge_in_key_order(self.voxels.iter().map(|v| v.fine.as_slice())))
     }
 
     /// Add world points seen from `sensor_m`: each goes to its voxel unless that voxel is full
@@ -86,6 +110,7 @@ impl LocalMap {
                     normals: Vec::new(),
                     normals_at: 0,
                     touched: 0,
+                    fine: Vec::new(),
                 });
                 self.voxels.len() - 1
             });
@@ -123,35 +148,53 @@ impl LocalMap {
             v.normals.truncate(from);
             v.normals.extend(normals);
         }
+        // The touched voxels' fine cells from their new points and normals.
+        if let Some(fine_m) = self.fine_voxel_m {
+            let fresh: Vec<Vec<FineCell>> = touched
+                .par_iter()
+                .map(|&slot| fine_cells(&self.voxels[slot].points_m, &self.voxels[slot].normals, fine_m))
+                .collect();
+            for (slot, cells) in touched.into_iter().zip(fresh) {
+                self.voxels[slot].fine = cells;
+            }
+        }
     }
 
     /// Fresh normals of the points `from..` of the voxel at `slot`, from the map points of the 27
     /// voxels around it.
     fn voxel_normals(&self, slot: usize, from: usize, config: &NormalConfig) -> Vec<Option<DVec3>> {
         let [x, y, z] = self.voxels[slot].key;
-        let mut candidates = Vec::new();
+        // The 27 voxels' points in place (no copy), read in this order: a candidate's index is its
+        // position in the concatenation.
+        let mut candidates: Vec<&[DVec3]> = Vec::with_capacity(27);
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     if let Some(&s) = self.index.get(&[x + dx, y + dy, z + dz]) {
-                        candidates.extend_from_slice(&self.voxels[s].points_m);
+                        candidates.push(&self.voxels[s].points_m);
                     }
                 }
             }
         }
-        let k = NORMAL_NEIGHBOURS.min(candidates.len());
-        let mut order: Vec<(f64, u32)> = Vec::with_capacity(candidates.len());
+        let k = NORMAL_NEIGHBOURS.min(candidates.iter().map(|c| c.len()).sum());
+        // The k nearest by (squared distance, candidate index), ascending: a bounded insertion
+        // over the candidates in index order (a candidate enters only when strictly smaller than
+        // the current k-th, so ties keep the smaller index, as a full sort by that pair would).
+        let mut nearest: Vec<(f64, DVec3)> = Vec::with_capacity(k + 1);
         self.voxels[slot].points_m[from..]
             .iter()
             .map(|&p| {
-                order.clear();
-                order.extend(candidates.iter().enumerate().map(|(i, &c)| ((c - p).length_squared(), i as u32)));
-                if k < order.len() {
-                    order.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                nearest.clear();
+                for &c in candidates.iter().flat_map(|v| v.iter()) {
+                    let d = (c - p).length_squared();
+                    if nearest.len() == k && nearest.last().is_some_and(|w| d >= w.0) {
+                        continue;
+                    }
+                    let at = nearest.partition_point(|w| w.0 <= d);
+                    nearest.insert(at, (d, c));
+                    nearest.truncate(k);
                 }
-                let nearest = &mut order[..k];
-                nearest.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                normal_from_neighbours(p, nearest.iter().map(|&(_, i)| candidates[i as usize]), config)
+                normal_from_neighbours(p, nearest.iter().map(|&(_, c)| c), config)
             })
             .collect()
     }
@@ -275,5 +318,37 @@ mod tests {
         let (points, after) = map.points_and_normals();
         let added = points.iter().position(|p| *p == plane(1.51, 1.52)).expect("the added point is in the map");
         assert!(after[added].is_some_and(|n| n.dot(truth) > 1.0 - 1e-9), "{:?}", after[added]);
+    }
+
+    #[test]
+    fn kept_fine_target_is_the_downsampled_map_bit_for_bit() {
+        // Three walls and a floor, added in overlapping batches from moving sensors, with far
+        // voxels dropped in between: the kept cells must equal downsampling the whole map.
+        let room = |shift: f64| -> Vec<DVec3> {
+            let mut out = Vec::new();
+            for i in 0..60 {
+                for j in 0..12 {
+                    let (u, v) = (0.37 * f64::from(i) + shift, 0.29 * f64::from(j));
+                    out.push(DVec3::new(u, v - 1.7, -1.9 + 0.01 * (u * 3.0).sin()));
+                    out.push(DVec3::new(u, 4.1 + 0.02 * v.cos(), v - 1.9));
+                    out.push(DVec3::new(u, -4.3, v - 1.9));
+                }
+            }
+            out
+        };
+        let mut map = LocalMap::new(1.0, 20, 15.0).unwrap().with_fine_voxel(0.5);
+        assert!(LocalMap::new(1.0, 20, 15.0).unwrap().with_fine_voxel(0.3).fine_target().is_none());
+        for k in 0..4 {
+            let sensor = DVec3::new(3.0 * f64::from(k), 0.0, 0.0);
+            map.add(&room(0.13 * f64::from(k)), sensor);
+            map.remove_far_from(sensor);
+            let (points, normals) = map.points_and_normals();
+            let whole = crate::registration::voxel_downsample_with_normals(&points, None, &normals, 0.5).unwrap();
+            let kept = map.fine_target().expect("0.5 m nests in 1 m");
+            assert_eq!(kept.points_m, whole.points_m, "batch {k}");
+            assert_eq!(kept.counts, whole.weights, "batch {k}");
+            assert_eq!(kept.normals, whole.normals, "batch {k}");
+            assert!(kept.normals.iter().filter(|n| n.is_some()).count() > kept.normals.len() / 2);
+        }
     }
 }

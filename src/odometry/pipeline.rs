@@ -7,6 +7,7 @@ use super::config::OdometryConfig;
 use super::deskew::{deskew, SweepMotion};
 use super::imu_motion::ImuMotion;
 use super::local_map::LocalMap;
+use super::map_registration::register_to_fine_target;
 use super::scan_record::{PredictionSource, RegistrationSummary, ScanOutput, ScanRecord, ScanStatus};
 use super::sequence::Scan;
 use super::validate::{check_motion, check_registration, yaw_and_angle_deg};
@@ -62,7 +63,11 @@ impl Odometry {
             ..MultiScaleConfig::default()
         };
         registration.validate()?;
-        let map = LocalMap::new(config.map_voxel_m, config.map_max_points_per_voxel, config.map_max_distance_m)?;
+        // The map keeps the registration's finest target per voxel (when its voxels nest in the
+        // map's), so a scan's registration does not downsample the whole map again.
+        let finest_voxel_m = registration.voxel_m * registration.scales.iter().copied().fold(f64::INFINITY, f64::min);
+        let map = LocalMap::new(config.map_voxel_m, config.map_max_points_per_voxel, config.map_max_distance_m)?
+            .with_fine_voxel(finest_voxel_m);
         Ok(Self {
             config,
             registration,
@@ -201,15 +206,28 @@ impl Odometry {
                 Err(_) => (cv_pose, true),
             };
             record.init_fallback = fallback;
-            let (map_points, map_normals) = self.map.points_and_normals();
-            let cpu = ResolvedBackend::cpu();
-            match register_with_target_normals(&source_points, &map_points, &map_normals, init, &self.registration, cpu)
-            {
+            let registered = match self.map.fine_target() {
+                Some(fine) => register_to_fine_target(&source_points, fine, init, &self.registration),
+                None => {
+                    let (map_points, map_normals) = self.map.points_and_normals();
+                    let cpu = ResolvedBackend::cpu();
+                    register_with_target_normals(
+                        &source_points,
+                        &map_points,
+                        &map_normals,
+                        init,
+                        &self.registration,
+                        cpu,
+                    )
+                    .map(|r| r.result)
+                }
+            };
+            match registered {
                 Err(e) => {
                     record.reason = Some(format!("registration failed: {e}"));
                     None
                 }
-                Ok(r) => self.judge(&mut record, &r.result, &init, &last_pose, dt_s)?,
+                Ok(r) => self.judge(&mut record, &r, &init, &last_pose, dt_s)?,
             }
         };
         let Some(pose) = accepted else {

@@ -47,6 +47,8 @@ pub struct KittiSequence {
     pub info: SequenceInfo,
     /// `imu.csv` in the folder, when there is one.
     pub imu_path: Option<PathBuf>,
+    /// The `.bin` of each scan of `times.txt` (a missing one is read as an error: the scan is skipped).
+    pub scan_files: Vec<PathBuf>,
 }
 
 impl KittiSequence {
@@ -60,6 +62,15 @@ impl KittiSequence {
         if !times_path.is_file() {
             return Err(Error::format(dir, None, "not a KITTI sequence: no times.txt (one sweep-start time per scan)"));
         }
+        let mut seq = Self::with_times(dir, &times_path)?;
+        seq.scan_files = (0..seq.times_s.len()).map(|k| velodyne.join(format!("{k:06}.bin"))).collect();
+        Ok(seq)
+    }
+
+    /// The sequence of `dir` with its times from `times_path`, `sequence.json` and `imu.csv` from
+    /// `dir` when there, and no scan files yet.
+    pub(super) fn with_times(dir: &Path, times_path: &Path) -> Result<Self> {
+        let times_path = times_path.to_path_buf();
         let times_s = read_scan_times(&times_path)?;
         if times_s.is_empty() {
             return Err(Error::format(&times_path, None, "no scan times"));
@@ -70,12 +81,16 @@ impl KittiSequence {
         let json_path = dir.join("sequence.json");
         let info = if json_path.is_file() { read_sequence_json(&json_path)? } else { SequenceInfo::default() };
         let imu = dir.join("imu.csv");
-        Ok(Self { dir: dir.to_path_buf(), times_s, info, imu_path: imu.is_file().then_some(imu) })
+        let imu_path = imu.is_file().then_some(imu);
+        Ok(Self { dir: dir.to_path_buf(), times_s, info, imu_path, scan_files: Vec::new() })
     }
 
     /// Path of scan `k`'s `.bin`.
     pub fn scan_path(&self, k: usize) -> PathBuf {
-        self.dir.join("velodyne").join(format!("{k:06}.bin"))
+        match self.scan_files.get(k) {
+            Some(p) => p.clone(),
+            None => self.dir.join("velodyne").join(format!("{k:06}.bin")),
+        }
     }
 
     /// Read scan `k` with its per-point times when its `.time` file matches it.

@@ -25,6 +25,10 @@ pub use outliers::{remove_outliers_with_normals, remove_statistical_outliers, Cl
 pub use target::IcpTarget;
 pub use voxel::{voxel_downsample, voxel_downsample_weighted, voxel_downsample_with_normals, voxel_key};
 pub use voxel_hash::VoxelHashGrid;
+// For drivers that prepare their own stage clouds (odometry's local map keeps its finest target).
+pub(crate) use gather::CpuSums;
+pub(crate) use icp::{descend, summarise};
+pub(crate) use sums::IterationSums;
 
 use crate::geometry::Pose;
 

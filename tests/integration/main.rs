@@ -48,6 +48,7 @@ mod objects_truth;
 mod odometry_bad_input;
 mod odometry_cli;
 mod odometry_fixture;
+mod odometry_project;
 mod plots_cli;
 mod plots_fixture;
 mod plots_layout;

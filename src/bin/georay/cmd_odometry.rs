@@ -1,4 +1,5 @@
-//! `georay odometry SEQUENCE --out DIR`: LiDAR(-inertial) odometry of a KITTI-style sequence.
+//! `georay odometry INPUT --out DIR`: LiDAR(-inertial) odometry of a KITTI-style sequence (its folder or
+//! a project file naming its scans).
 
 use std::path::PathBuf;
 
@@ -8,7 +9,10 @@ use crate::exit_code::{self, Exit};
 
 /// Arguments of `georay odometry`.
 #[derive(clap::Args)]
-#[command(after_help = "Input: a KITTI-style folder with velodyne/NNNNNN.bin (float32 x y z reflectance, LiDAR \
+#[command(after_help = "Input: a KITTI-style folder, or a georay project file (TOML) whose [[lidars]] entry \
+(format kitti_bin) lists the folder's scans: its mounting is body_from_lidar (it must agree with sequence.json's \
+when both give one), its clock_offset_s is added to time_origin_s, and times.txt, sequence.json and imu.csv are \
+read from the scans' folder's parent (SEQ/velodyne/*.bin) or the scans' folder. The folder holds velodyne/NNNNNN.bin (float32 x y z reflectance, LiDAR \
 frame), times.txt (sweep-start time of each scan, s), optionally velodyne/NNNNNN.time (one little-endian \
 float32 per point: seconds after the sweep start), sequence.json (time_origin_s: the IMU time of times.txt's \
 zero; body_from_lidar: 4x4 matrix or {translation_m, rotation_xyzw}; imu_noise densities) and imu.csv \
@@ -19,8 +23,11 @@ accepted deskewed scans, streamed), scans.jsonl (one JSON object per scan: statu
 reason, registration iterations / fitness / RMSE, steps, corrections). Exit 4 when no scan after the first was \
 accepted.")]
 pub struct Args {
-    /// The sequence folder.
+    /// The sequence folder, or a project file (.toml) listing its scans.
     input: PathBuf,
+    /// The project's LiDAR to use, by name (project input with several LiDARs).
+    #[arg(long, value_name = "NAME")]
+    lidar: Option<String>,
     /// Output folder (created when missing).
     #[arg(long)]
     out: PathBuf,
@@ -57,7 +64,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let seq = KittiSequence::open(&args.input)?;
+    let seq = KittiSequence::open_input(&args.input, args.lidar.as_deref())?;
     let config = OdometryConfig {
         registration_voxel_m: args.voxel_m,
         scan_voxel_m: args.voxel_m,
