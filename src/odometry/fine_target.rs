@@ -5,7 +5,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::registration::voxel_key;
+use crate::registration::{voxel_key, FinestTarget};
 
 /// One finest-registration voxel inside a map voxel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -14,15 +14,6 @@ pub(crate) struct FineCell {
     pub centroid_m: DVec3,
     pub count: u32,
     pub normal: Option<DVec3>,
-}
-
-/// The finest target of a registration: points in voxel key order, their raw counts and normals
-/// (what the multi-scale ICP's finest downsampling of the map gives).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FineTarget {
-    pub points_m: Vec<DVec3>,
-    pub counts: Vec<u32>,
-    pub normals: Vec<Option<DVec3>>,
 }
 
 /// True when voxels of `fine_m` nest in map voxels of `map_m` (`map_m = 2^k fine_m`, k >= 0): then
@@ -75,9 +66,9 @@ const PACK_BIAS: i64 = 1 << (PACK_BITS - 1);
 /// the parallel sort has one result). Keys within 2^20 cells of the first one's are packed into a
 /// u64 (biased offsets, so the packed order is the (ix, iy, iz) order) and sorted with their
 /// index: a 16-byte sort instead of one through the cells.
-pub(crate) fn merge_in_key_order<'a>(cells: impl Iterator<Item = &'a [FineCell]>) -> FineTarget {
+pub(crate) fn merge_in_key_order<'a>(cells: impl Iterator<Item = &'a [FineCell]>) -> FinestTarget {
     let all: Vec<FineCell> = cells.flat_map(|c| c.iter().copied()).collect();
-    let Some(origin) = all.first().map(|c| c.key) else { return FineTarget::default() };
+    let Some(origin) = all.first().map(|c| c.key) else { return FinestTarget::default() };
     let pack = |k: [i64; 3]| -> Option<u64> {
         let mut packed = 0u64;
         for a in 0..3 {
@@ -102,7 +93,7 @@ pub(crate) fn merge_in_key_order<'a>(cells: impl Iterator<Item = &'a [FineCell]>
             keyed.into_iter().map(|(_, i)| i as usize).collect()
         }
     };
-    FineTarget {
+    FinestTarget {
         points_m: order.iter().map(|&i| all[i].centroid_m).collect(),
         counts: order.iter().map(|&i| all[i].count).collect(),
         normals: order.iter().map(|&i| all[i].normal).collect(),

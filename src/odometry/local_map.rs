@@ -7,7 +7,8 @@ use glam::DVec3;
 use hashbrown::HashMap;
 use rayon::prelude::*;
 
-use super::fine_target::{fine_cells, merge_in_key_order, nests, FineCell, FineTarget};
+use super::fine_target::{fine_cells, merge_in_key_order, nests, FineCell};
+use crate::registration::FinestTarget;
 use crate::registration::{normal_from_neighbours, voxel_key, NormalConfig};
 use crate::{Error, Result};
 
@@ -83,7 +84,7 @@ impl LocalMap {
     /// The finest target of a registration against the map: what downsampling
     /// [`Self::points_and_normals`] to the fine voxel gives (bit for bit), from the cells kept per
     /// map voxel. None without [`Self::with_fine_voxel`].
-    pub fn fine_target(&self) -> Option<FineTarget> {
+    pub fn fine_target(&self) -> Option<FinestTarget> {
         self.fine_voxel_m?;
         Some(merge_in_key_order(self.voxels.iter().map(|v| v.fine.as_slice())))
     }

@@ -5,10 +5,11 @@
 mod config;
 mod deskew;
 mod fine_target;
+#[cfg(test)]
+mod fine_target_registration_tests;
 mod imu_log;
 mod imu_motion;
 mod local_map;
-mod map_registration;
 mod map_writer;
 mod pipeline;
 mod project_input;
@@ -19,11 +20,9 @@ mod validate;
 
 pub use config::{MotionLimits, OdometryConfig};
 pub use deskew::{deskew, SweepMotion};
-pub use fine_target::FineTarget;
 pub use imu_log::{ImuLog, ImuLogWarnings, ImuReading, IMU_CSV_HEADER};
 pub use imu_motion::ImuMotion;
 pub use local_map::LocalMap;
-pub use map_registration::register_to_fine_target;
 pub use map_writer::MapWriter;
 pub use pipeline::Odometry;
 pub use run::{run_odometry, ImuSource, OdometryRunOptions, OdometryRunSummary, ODOMETRY_OUTPUTS};

@@ -7,7 +7,6 @@ use super::config::OdometryConfig;
 use super::deskew::{deskew, SweepMotion};
 use super::imu_motion::ImuMotion;
 use super::local_map::LocalMap;
-use super::map_registration::register_to_fine_target;
 use super::scan_record::{PredictionSource, RegistrationSummary, ScanOutput, ScanRecord, ScanStatus};
 use super::sequence::Scan;
 use super::validate::{check_motion, check_registration, yaw_and_angle_deg};
@@ -16,7 +15,8 @@ use crate::geometry::linalg::rotation_from_rotvec;
 use crate::geometry::Pose;
 use crate::gpu::ResolvedBackend;
 use crate::registration::{
-    register_with_target_normals, voxel_downsample, IcpConfig, MultiScaleConfig, RegistrationResult,
+    register_onto_finest_target, register_with_target_normals, voxel_downsample, IcpConfig, MultiScaleConfig,
+    RegistrationResult,
 };
 use crate::Result;
 
@@ -210,7 +210,10 @@ impl Odometry {
             };
             record.init_fallback = fallback;
             let registered = match self.map.fine_target() {
-                Some(fine) => register_to_fine_target(&source_points, fine, init, &self.registration),
+                Some(fine) => {
+                    register_onto_finest_target(&source_points, fine, init, &self.registration, ResolvedBackend::cpu())
+                        .map(|r| r.result)
+                }
                 None => {
                     let (map_points, map_normals) = self.map.points_and_normals();
                     let cpu = ResolvedBackend::cpu();

@@ -6,8 +6,10 @@ mod gather;
 mod gpu_icp;
 mod icp;
 mod multiscale;
+mod multiscale_config;
 mod normals;
 mod outliers;
+mod stages;
 mod sums;
 mod target;
 mod voxel;
@@ -16,19 +18,15 @@ mod voxel_hash;
 use serde::Serialize;
 
 pub use icp::{icp, IcpConfig, IcpMethod};
-pub use multiscale::{
-    register, register_with_target_normals, CoarseNormals, MultiScaleConfig, Registration, RegistrationTimings,
-    StageTimings, COARSE_CORRESPONDENCE_PER_VOXEL,
+pub use multiscale::{register, register_onto_finest_target, register_with_target_normals, FinestTarget};
+pub use multiscale_config::{
+    CoarseNormals, MultiScaleConfig, Registration, RegistrationTimings, StageTimings, COARSE_CORRESPONDENCE_PER_VOXEL,
 };
 pub use normals::{estimate_normals, normal_from_neighbours, NormalConfig};
 pub use outliers::{remove_outliers_with_normals, remove_statistical_outliers, CleanedWithNormals, OutlierConfig};
 pub use target::IcpTarget;
 pub use voxel::{voxel_downsample, voxel_downsample_weighted, voxel_downsample_with_normals, voxel_key};
 pub use voxel_hash::VoxelHashGrid;
-// For drivers that prepare their own stage clouds (odometry's local map keeps its finest target).
-pub(crate) use gather::CpuSums;
-pub(crate) use icp::{descend, summarise};
-pub(crate) use sums::IterationSums;
 
 use crate::geometry::Pose;
 
