@@ -16,14 +16,17 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+pub use super::colorize_options::{check_options, ColorizeOptions};
 pub use super::colorize_summary::ColorizeSummary;
 
 use super::colorize_bins::{bin_ranges, bin_slices};
 use super::colorize_blend::{rgb_u16_of, ColorPolicy, NearestViews, Observation, PointColor, UNCOLORED_IMAGE_ID};
 use super::colorize_diagnosis::{diagnose, PointExtent, DIAGNOSE_BELOW_COLORED_FRACTION};
+use super::colorize_exposure::{usable_luma, Exposure, ExposurePairs, LumaObservation, SAMPLE_EVERY_POINTS};
 use super::colorize_images::ImageCache;
+use super::colorize_normals::{chunk_normals, faces_away, ScannerPath};
 use super::colorize_occluders::{droppable, project_occluders, read_ahead_done, BufferedChunk, DepthCache};
-use super::depth_map::{depth_growth_per_px, DepthTolerance, ImageView};
+use super::depth_map::{depth_growth_per_px, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
 use crate::gpu::{GpuContext, ResolvedBackend};
@@ -33,63 +36,6 @@ use crate::project::Project;
 use crate::{Error, Result};
 
 pub use super::colorize_output::{colorize_write_options, IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
-
-/// Colorize options; `Default` is what `georay colorize` uses (serialized in shard plans).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ColorizeOptions {
-    /// Image choice / blend policy.
-    pub policy: ColorPolicy,
-    /// Points per streamed chunk (peak memory is about three chunks plus the window's images and
-    /// depth maps; the answer does not depend on it). Default 2^18: 364 MiB peak on the 200 m
-    /// corridor (2^20: 702 MiB), same output bytes.
-    pub chunk_points: usize,
-    /// Images within this many seconds of a point's time may colour it (per point, so chunking does
-    /// not change it). Default 4 s: on the 200 m corridor 2 s per point left 13 % of the visible
-    /// points uncoloured, 4 s 6.3 % (benches/README.md, colorize_quality.py).
-    pub time_window_s: f64,
-    /// An image's depth map holds every point scanned within this many seconds of it.
-    pub occluder_window_s: f64,
-    /// Depth-map splat radius: each point covers (2r+1)^2 pixels so sparse scan lines close up.
-    pub splat_radius_px: u32,
-    /// Sloped splats: surfaces seen up to this angle from their normal (grazing road, facades
-    /// along the street) do not hide themselves; the depth a splat writes grows by
-    /// `tan(angle) / f_px` per pixel from its centre ([`super::depth_map::depth_growth_per_px`]).
-    /// 0 = flat splats. Default 88 deg (a road 1.6 m below the camera up to 46 m ahead).
-    pub max_incidence_deg: f64,
-    /// How far behind the depth map a point may be and still be seen. Default 0.20 m + 2 % of the
-    /// depth: with sloped splats the range part need not cover grazing surfaces (it was 5 % with
-    /// flat ones). On the 200 m corridor (benches/README.md) 88 deg + 2 % leave 2.7 % of the truly
-    /// visible points uncoloured (flat + 5 %: 6.3 %) and paint 0.57 % through (0.74 %); 87 deg + 5 %
-    /// 2.6 % / 0.61 % but 1.1 % through on the 60 m ray-cast test (tests/integration/colorize.rs).
-    /// Those corridor figures used object-level truth, which counts a point hidden by its own
-    /// object (a box's side face, a pole's far side) as visible; with surface-level truth the
-    /// default leaves 0.78 % uncoloured and paints 1.63 % through (benches/README.md, issue 13).
-    pub depth_tolerance: DepthTolerance,
-    /// false = naive projection without occlusion test (for comparisons only: paints through).
-    pub depth_test: bool,
-    /// Scale each image to the same mean luminance before sampling.
-    pub normalize_exposure: bool,
-    /// RGB (8-bit) of the points no image colours when the input has no RGB (input RGB is kept
-    /// where there is one); their image id is `u32::MAX` ("none") either way. Default black.
-    pub uncolored_rgb: [u8; 3],
-}
-
-impl Default for ColorizeOptions {
-    fn default() -> Self {
-        Self {
-            policy: ColorPolicy::default(),
-            chunk_points: 1 << 18,
-            time_window_s: 4.0,
-            occluder_window_s: 2.0,
-            splat_radius_px: 3,
-            max_incidence_deg: 88.0,
-            depth_tolerance: DepthTolerance { absolute_m: 0.20, relative: 0.02 },
-            depth_test: true,
-            normalize_exposure: false,
-            uncolored_rgb: [0; 3],
-        }
-    }
-}
 
 /// Colorize `input` (LAS/LAZ or any point format georay reads) with `project`'s images into
 /// `output` (.las/.laz, written atomically). Projection, depth splatting and visibility sampling
@@ -104,27 +50,29 @@ pub fn colorize_file(
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
     check_options(options)?;
+    let exposure = if options.solve_exposure {
+        let mut reader = open_point_cloud(input)?;
+        let total = reader.point_count();
+        let mut next = |n: usize| Ok(reader.next_chunk(n)?.map(|points| StreamChunk { points, color: true }));
+        let stage = Exposure::Collect(ExposurePairs::default());
+        let (first, stage) =
+            stream_with(project, &mut next, &mut |_| Ok(()), options, backend, total, progress, stage)?;
+        tracing::info!(images = first.images_used, "exposure gains solved");
+        stage
+    } else {
+        Exposure::Off
+    };
     let mut reader = open_point_cloud(input)?;
     let total = reader.point_count();
     let mut writer = LasWriter::create(output, colorize_write_options(reader.las_info()))?;
     let mut next = |n: usize| Ok(reader.next_chunk(n)?.map(|points| StreamChunk { points, color: true }));
-    let summary =
-        colorize_stream(project, &mut next, &mut |c| writer.write_chunk(c), options, backend, total, progress)?;
+    let (mut summary, exposure) =
+        stream_with(project, &mut next, &mut |c| writer.write_chunk(c), options, backend, total, progress, exposure)?;
     writer.finish()?;
-    Ok(summary)
-}
-
-/// Errors for a zero chunk size and negative or non-finite windows, tolerances and angles.
-pub fn check_options(options: &ColorizeOptions) -> Result<()> {
-    let t = &options.depth_tolerance;
-    let windows =
-        [options.time_window_s, options.occluder_window_s, t.absolute_m, t.relative, options.max_incidence_deg];
-    if options.chunk_points == 0 || !windows.iter().all(|w| w.is_finite() && *w >= 0.0) {
-        return Err(Error::InvalidInput(
-            "chunk_points must be > 0; time and occluder windows, depth tolerances and the incidence angle finite and >= 0".into(),
-        ));
+    if let Exposure::Apply(solution) = exposure {
+        summary.exposure = Some(solution);
     }
-    Ok(())
+    Ok(summary)
 }
 
 /// A chunk read by [`colorize_stream`]: points in input order and whether to colour and emit them
@@ -137,7 +85,7 @@ pub struct StreamChunk {
 
 /// The engine of [`colorize_file`]: `next(max_points)` yields time-ordered chunks (None at the
 /// end), `emit` takes each coloured chunk in order. For time-ordered input a point's colour
-/// depends only on the points within `time_window_s + occluder_window_s` of its time, never on
+/// depends only on the points within [`ColorizeOptions::context_s`] of its time, never on
 /// the chunking, so a tile that feeds its points plus that much context (as `color: false` chunks)
 /// emits the same colours as the whole run. `total_points` feeds `progress` only.
 pub fn colorize_stream(
@@ -149,6 +97,23 @@ pub fn colorize_stream(
     total_points: u64,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ColorizeSummary> {
+    if options.solve_exposure {
+        return Err(Error::InvalidInput("solve_exposure reads the input twice: use colorize_file".into()));
+    }
+    stream_with(project, next, emit, options, backend, total_points, progress, Exposure::Off).map(|(s, _)| s)
+}
+
+#[expect(clippy::too_many_arguments, reason = "colorize_stream's arguments plus the exposure stage")]
+fn stream_with(
+    project: &Project,
+    next: &mut dyn FnMut(usize) -> Result<Option<StreamChunk>>,
+    emit: &mut dyn FnMut(&PointChunk) -> Result<()>,
+    options: &ColorizeOptions,
+    backend: ResolvedBackend,
+    total_points: u64,
+    progress: &mut dyn FnMut(u64, u64),
+    exposure: Exposure,
+) -> Result<(ColorizeSummary, Exposure)> {
     let started = Instant::now();
     check_options(options)?;
     let trajectory = super::sensors::project_trajectory(project)?;
@@ -156,7 +121,9 @@ pub fn colorize_stream(
     let ctx = backend.kernel_device();
     let pipelines = ctx.map(SamplingPipelines::new).transpose()?;
     let gpu = ctx.zip(pipelines.as_ref());
+    let lever_arm_m = project.lidars.first().map_or(glam::DVec3::ZERO, |l| l.mounting.mounting().lever_arm_m);
     let mut run = Run {
+        scanner: ScannerPath { trajectory: &trajectory, lever_arm_m },
         catalogue: &catalogue,
         cache: ImageCache::default(),
         device_images: DeviceImages::default(),
@@ -165,12 +132,13 @@ pub fn colorize_stream(
         gpu,
         used: BTreeSet::new(),
         summary: ColorizeSummary::default(),
+        exposure,
     };
     run.summary.images_outside_trajectory = catalogue.images_outside_trajectory as u64;
     run.summary.images_in_project = catalogue.images.len() as u64 + run.summary.images_outside_trajectory;
     // Chunks read but not yet written, and every read chunk some later image may need as occluders.
     let (mut pending, mut context) = (VecDeque::<StreamChunk>::new(), VecDeque::<BufferedChunk>::new());
-    let ahead_s = options.time_window_s + options.occluder_window_s;
+    let ahead_s = options.context_s();
     let (mut eof, mut extent) = (false, PointExtent::new(&trajectory));
     loop {
         while !eof && (pending.is_empty() || !read_ahead_done(&context, context.len() - pending.len(), ahead_s)) {
@@ -197,7 +165,7 @@ pub fn colorize_stream(
         let drop = droppable(&context, at + 1, ahead_s).min(at + 1);
         context.drain(..drop);
     }
-    let mut s = run.summary;
+    let mut s = std::mem::take(&mut run.summary);
     s.images_used = run.used.len() as u64;
     s.images_undecodable = run.cache.undecodable_count();
     s.points_uncolored = s.points_in - s.points_colored;
@@ -210,10 +178,23 @@ pub fn colorize_stream(
     if s.colored_fraction() < DIAGNOSE_BELOW_COLORED_FRACTION {
         s.diagnosis = Some(diagnose(&extent, &trajectory, &catalogue, options.time_window_s));
     }
-    Ok(s)
+    let exposure = match run.exposure {
+        Exposure::Collect(pairs) => {
+            let mut solution = pairs.solve(catalogue.images.len());
+            solution.images = catalogue
+                .images
+                .iter()
+                .map(|im| format!("{}/{}", catalogue.cameras[im.camera_index].name, im.image))
+                .collect();
+            Exposure::Apply(solution)
+        }
+        other => other,
+    };
+    Ok((s, exposure))
 }
 
 struct Run<'a> {
+    scanner: ScannerPath<'a>,
     catalogue: &'a ImageCatalog,
     cache: ImageCache,
     /// GPU copies of the cached images (empty on the CPU backend).
@@ -224,6 +205,7 @@ struct Run<'a> {
     gpu: Option<(&'a GpuContext, &'a SamplingPipelines)>,
     used: BTreeSet<u32>,
     summary: ColorizeSummary,
+    exposure: Exposure,
 }
 
 impl Run<'_> {
@@ -254,7 +236,15 @@ impl Run<'_> {
         let mut sorted_views = if medoid { vec![NearestViews::default(); cur.len()] } else { Vec::new() };
         let (mut scratch, mut projected) = (Vec::new(), Vec::new());
         let times = buffered.times_s.as_deref();
-        for id in candidates {
+        let first_point = self.summary.points_in;
+        let collect = matches!(self.exposure, Exposure::Collect(_));
+        let mut lumas = Vec::new();
+        let normals = match (o.backface_min_cos, span) {
+            (Some(_), Some(_)) => chunk_normals(&context.iter().collect::<Vec<_>>(), at, &self.scanner),
+            _ => Vec::new(),
+        };
+        let min_cos = o.backface_min_cos.unwrap_or(1.0);
+        for &id in &candidates {
             let Some(im) = self.catalogue.images.get(id as usize) else { continue };
             let camera = &self.catalogue.cameras[im.camera_index].camera;
             let project_gpu = self.gpu.map(|(c, p)| (c, p.splat.project_pipeline()));
@@ -294,7 +284,14 @@ impl Run<'_> {
             let ranges = bin_ranges(binned, &kept);
             let jobs = bin_slices(&mut sorted_colors, binned, &kept);
             let view_jobs = bin_slices(&mut sorted_views, binned, &kept);
-            let (tests, seen) = jobs
+            // Exposure: the first pass samples every SAMPLE_EVERY_POINTS-th input point's luma, the
+            // second divides this image's colours by its solved gain.
+            let inv_gain = match &self.exposure {
+                Exposure::Apply(s) => s.gains.get(id as usize).map_or(1.0, |g| (1.0 / g) as f32),
+                _ => 1.0,
+            };
+            let cam_m = im.camera_from_world.inverse().translation;
+            let per_bin: Vec<((u64, u64), Vec<LumaObservation>)> = jobs
                 .into_par_iter()
                 .zip(view_jobs)
                 .zip(ranges)
@@ -302,6 +299,7 @@ impl Run<'_> {
                     let proj = &projected[offset..offset + len];
                     let samples = &samples[offset..offset + len];
                     let mut counts = (0u64, 0u64);
+                    let mut lumas = Vec::new();
                     for (k, ((pc, p), sample)) in colors.iter_mut().zip(proj).zip(samples).enumerate() {
                         let j = start + k;
                         let time_gap_s = times.map(|t| (t[j] - im.trajectory_time_s).abs());
@@ -310,7 +308,9 @@ impl Run<'_> {
                             continue;
                         }
                         counts.0 += 1;
-                        if sample.status != STATUS_VISIBLE {
+                        if sample.status != STATUS_VISIBLE
+                            || normals.get(j).is_some_and(|n| faces_away(*n, binned.positions_m[j], cam_m, min_cos))
+                        {
                             continue;
                         }
                         counts.1 += 1;
@@ -322,20 +322,35 @@ impl Run<'_> {
                         } else {
                             f64::NAN
                         };
-                        let rgb = sample.rgb;
+                        let point = first_point + binned.order[j] as u64;
+                        if collect && point % SAMPLE_EVERY_POINTS == 0 {
+                            if let Some(luma) = usable_luma(sample.rgb) {
+                                lumas.push(LumaObservation { point, image_id: id, luma });
+                            }
+                        }
+                        let rgb = sample.rgb.map(|c| c * inv_gain);
                         let seen = Observation { image_id: id, rgb, time_gap_s, range_m, off_axis_rad };
                         pc.add(o.policy, &seen);
                         if let Some(v) = views.get_mut(k) {
                             v.add_ranked(&seen, time_gap_s.is_none_or(|g| g <= o.occluder_window_s));
                         }
                     }
-                    counts
+                    (counts, lumas)
                 })
-                .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+                .collect();
+            let (mut tests, mut seen) = (0, 0);
+            for ((t, v), l) in per_bin {
+                (tests, seen) = (tests + t, seen + v);
+                lumas.extend(l);
+            }
             self.summary.visibility_tests += tests;
             if seen > 0 {
                 self.used.insert(id);
             }
+        }
+        if let Exposure::Collect(pairs) = &mut self.exposure {
+            pairs.add(lumas);
+            pairs.close_unused(&candidates);
         }
         // Scatter back to the chunk's order; uncoloured points keep the input's RGB where it has one.
         let n = cur.len();

@@ -4,6 +4,7 @@ use serde::Serialize;
 
 use super::colorize_blend::ColorPolicy;
 use super::colorize_diagnosis::ColorizeDiagnosis;
+use super::colorize_exposure::ExposureSolution;
 
 /// What a colorize run did (`--json`).
 #[derive(Debug, Clone, Default, Serialize)]
@@ -37,6 +38,9 @@ pub struct ColorizeSummary {
     /// Why few points were coloured (set when under
     /// [`super::colorize_diagnosis::DIAGNOSE_BELOW_COLORED_FRACTION`] of them were).
     pub diagnosis: Option<ColorizeDiagnosis>,
+    /// The per-image gains `--solve-exposure` solved (absent without it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exposure: Option<ExposureSolution>,
 }
 
 impl ColorizeSummary {

@@ -92,7 +92,7 @@ pub fn estimate_plan(
     let trajectory = project_trajectory(&project)?;
     let catalog = ImageCatalog::from_timestamps(&project, &trajectory)?;
     let stations = Stations::new(&trajectory)?;
-    let (tw, ow) = (options.colorize.time_window_s, options.colorize.occluder_window_s);
+    let (tw, ow) = (options.colorize.time_window_s, options.colorize.context_s() - options.colorize.time_window_s);
     let n_tiles = ((stations.length_m() / options.tile_m).ceil() as usize).max(1);
     let (lo_s, hi_s) = stations.span_s();
     let time = |k: usize| if k >= n_tiles { hi_s } else { stations.time_at(k as f64 * options.tile_m) };

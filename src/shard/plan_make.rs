@@ -127,7 +127,7 @@ pub fn make_plan(project_path: &Path, options: &PlanOptions, out: &Path) -> Resu
 
 /// The tiles with points, ids from 0 in trajectory order.
 fn cut_tiles(stations: &Stations, index: &LasChunkIndex, catalog: &ImageCatalog, o: &PlanOptions) -> Result<Vec<Tile>> {
-    let (tw, ow) = (o.colorize.time_window_s, o.colorize.occluder_window_s);
+    let (tw, ow) = (o.colorize.time_window_s, o.colorize.context_s() - o.colorize.time_window_s);
     let n_tiles = ((stations.length_m() / o.tile_m).ceil() as usize).max(1);
     let (span_lo, span_hi) = stations.span_s();
     let boundary_time = |k: usize| match k {

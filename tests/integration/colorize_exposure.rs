@@ -106,3 +106,55 @@ fn exposure_gains_show_as_seams_and_normalisation_shrinks_them() {
     eprintln!("per-image log-gain spread: raw {raw_spread:.3}, normalised {norm_spread:.3}");
     assert!(norm_spread < 0.35 * raw_spread, "normalised spread {norm_spread:.3} vs raw {raw_spread:.3}");
 }
+
+/// `solve_exposure`: the least-squares gains match the simulator's (each relative to the
+/// geometric mean of the solved images) within 3 %, and the coloured points' per-image gain
+/// spread all but vanishes.
+#[test]
+fn least_squares_exposure_recovers_the_simulated_gains() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    let cfg = SimConfig {
+        length_m: 40.0,
+        image_size_px: [320, 200],
+        image_exposure_sigma: 0.2,
+        kitti_sequence: false,
+        ..SimConfig::default()
+    };
+    generate(&cfg, root, &mut |_| {}).unwrap();
+    let project = Project::load(&root.join("project.toml")).unwrap();
+    let csv = std::fs::read_to_string(root.join("ground_truth/image_exposure.csv")).unwrap();
+    let gains: BTreeMap<String, f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (format!("{}/{}", f[0], f[1]), f[2].parse().unwrap())
+        })
+        .collect();
+    let truth = read_point_cloud(&root.join("ground_truth/vlp16_truth.laz")).unwrap();
+    let run = |solve_exposure: bool, name: &str| {
+        let options = ColorizeOptions { solve_exposure, ..ColorizeOptions::default() };
+        let input = root.join("lidar/vlp16.laz");
+        let s = colorize_file(&project, &input, &root.join(name), &options, ResolvedBackend::cpu(), &mut |_, _| {})
+            .unwrap();
+        (s, log_gain_per_image(&read_point_cloud(&root.join(name)).unwrap(), &truth))
+    };
+    let (summary, solved) = run(true, "solved.laz");
+    let solution = summary.exposure.expect("exposure solution in the summary");
+    let ids: Vec<usize> = (0..solution.gains.len()).filter(|&i| solution.solved[i]).collect();
+    assert!(ids.len() * 10 >= solution.gains.len() * 9, "{} of {} images solved", ids.len(), solution.gains.len());
+    let mean = |f: &dyn Fn(usize) -> f64| ids.iter().map(|&i| f(i)).sum::<f64>() / ids.len() as f64;
+    let true_log = |i: usize| gains[&solution.images[i]].ln();
+    let (mean_true, mean_solved) = (mean(&true_log), mean(&|i| solution.gains[i].ln()));
+    let worst = ids
+        .iter()
+        .map(|&i| ((solution.gains[i].ln() - mean_solved) - (true_log(i) - mean_true)).abs())
+        .fold(0.0, f64::max);
+    eprintln!("{} images solved, worst log-gain error {worst:.4}", ids.len());
+    assert!(worst < 0.03, "recovered gain off by up to {:.1} %", 100.0 * worst);
+    let (_, raw) = run(false, "raw.laz");
+    let spread = |m: &BTreeMap<u32, f64>| std_dev(&m.values().copied().collect::<Vec<_>>());
+    eprintln!("per-image log-gain spread of the colours: raw {:.3}, solved {:.3}", spread(&raw), spread(&solved));
+    assert!(spread(&solved) < 0.25 * spread(&raw), "solved {:.3} vs raw {:.3}", spread(&solved), spread(&raw));
+}

@@ -56,6 +56,21 @@ pub struct Args {
     /// Normalise each image to the same mean luminance before sampling.
     #[arg(long)]
     normalize_exposure: bool,
+    /// Solve one exposure gain per image by least squares over the points several images see
+    /// (median log-luminance difference per image pair, Huber-reweighted; each connected group of
+    /// images keeps its geometric-mean brightness) and divide each image's colours by it. Reads the
+    /// input twice (about twice the run time); the gains are in the --json summary (`exposure`).
+    /// Default off; not with --normalize-exposure.
+    #[arg(long, conflicts_with = "normalize_exposure")]
+    solve_exposure: bool,
+    /// Back-face test: a point whose surface normal (PCA of its neighbours within 0.15 m scanned
+    /// within 1 s, oriented towards the scanner) faces away from a camera, n . v < -COS with v
+    /// the unit vector to the camera, is not visible to it (far sides of poles, hidden side faces).
+    #[arg(long, default_value_t = 0.0)]
+    backface_min_cos: f64,
+    /// Turn the back-face test off (the depth test alone decides).
+    #[arg(long)]
+    no_backface_test: bool,
     /// RGB (8-bit "R,G,B") of the points no image colours when the input has no RGB; where it has
     /// one, it is kept. Their image_id is 4294967295 (none) either way.
     #[arg(long, default_value = "0,0,0", value_parser = parse_rgb8)]
@@ -101,6 +116,8 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         },
         depth_test: !args.no_depth_test,
         normalize_exposure: args.normalize_exposure,
+        solve_exposure: args.solve_exposure,
+        backface_min_cos: (!args.no_backface_test).then_some(args.backface_min_cos),
         uncolored_rgb: args.uncolored_rgb,
     };
     let backend = device.resolve(args.backend)?;
