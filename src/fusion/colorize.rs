@@ -55,8 +55,8 @@ pub fn colorize_file(
         let total = reader.point_count();
         let mut next = |n: usize| Ok(reader.next_chunk(n)?.map(|points| StreamChunk { points, color: true }));
         let stage = Exposure::Collect(ExposurePairs::default());
-        let (first, stage) =
-            stream_with(project, &mut next, &mut |_| Ok(()), options, backend, total, progress, stage)?;
+        let pass = Pass { next: &mut next, emit: &mut |_| Ok(()), total_points: total, progress: &mut *progress };
+        let (first, stage) = stream_with(project, pass, options, backend, stage)?;
         tracing::info!(images = first.images_used, "exposure gains solved");
         stage
     } else {
@@ -66,8 +66,8 @@ pub fn colorize_file(
     let total = reader.point_count();
     let mut writer = LasWriter::create(output, colorize_write_options(reader.las_info()))?;
     let mut next = |n: usize| Ok(reader.next_chunk(n)?.map(|points| StreamChunk { points, color: true }));
-    let (mut summary, exposure) =
-        stream_with(project, &mut next, &mut |c| writer.write_chunk(c), options, backend, total, progress, exposure)?;
+    let pass = Pass { next: &mut next, emit: &mut |c| writer.write_chunk(c), total_points: total, progress };
+    let (mut summary, exposure) = stream_with(project, pass, options, backend, exposure)?;
     writer.finish()?;
     if let Exposure::Apply(solution) = exposure {
         summary.exposure = Some(solution);
@@ -100,18 +100,24 @@ pub fn colorize_stream(
     if options.solve_exposure {
         return Err(Error::InvalidInput("solve_exposure reads the input twice: use colorize_file".into()));
     }
-    stream_with(project, next, emit, options, backend, total_points, progress, Exposure::Off).map(|(s, _)| s)
+    let pass = Pass { next, emit, total_points, progress };
+    stream_with(project, pass, options, backend, Exposure::Off).map(|(s, _)| s)
 }
 
-#[expect(clippy::too_many_arguments, reason = "colorize_stream's arguments plus the exposure stage")]
+/// The streams of one pass: chunks in, coloured chunks out, progress.
+struct Pass<'a> {
+    next: &'a mut dyn FnMut(usize) -> Result<Option<StreamChunk>>,
+    emit: &'a mut dyn FnMut(&PointChunk) -> Result<()>,
+    total_points: u64,
+    progress: &'a mut dyn FnMut(u64, u64),
+}
+
+/// [`colorize_stream`] with an exposure stage (returned, solved, after a collecting pass).
 fn stream_with(
     project: &Project,
-    next: &mut dyn FnMut(usize) -> Result<Option<StreamChunk>>,
-    emit: &mut dyn FnMut(&PointChunk) -> Result<()>,
+    pass: Pass<'_>,
     options: &ColorizeOptions,
     backend: ResolvedBackend,
-    total_points: u64,
-    progress: &mut dyn FnMut(u64, u64),
     exposure: Exposure,
 ) -> Result<(ColorizeSummary, Exposure)> {
     let started = Instant::now();
@@ -142,7 +148,7 @@ fn stream_with(
     let (mut eof, mut extent) = (false, PointExtent::new(&trajectory));
     loop {
         while !eof && (pending.is_empty() || !read_ahead_done(&context, context.len() - pending.len(), ahead_s)) {
-            match next(options.chunk_points)? {
+            match (pass.next)(options.chunk_points)? {
                 Some(chunk) => {
                     let buffered = BufferedChunk::new(&chunk.points);
                     if chunk.color {
@@ -158,9 +164,9 @@ fn stream_with(
         let Some(chunk) = pending.pop_front() else { break };
         if chunk.color {
             let colored = run.color_chunk(&context, at, &chunk.points)?;
-            emit(&colored)?;
+            (pass.emit)(&colored)?;
             run.summary.points_in += chunk.points.len() as u64;
-            progress(run.summary.points_in, total_points);
+            (pass.progress)(run.summary.points_in, pass.total_points);
         }
         let drop = droppable(&context, at + 1, ahead_s).min(at + 1);
         context.drain(..drop);

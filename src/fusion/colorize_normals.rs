@@ -10,6 +10,8 @@
 
 use std::collections::HashMap;
 
+use foldhash::fast::FixedState;
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -73,69 +75,97 @@ pub fn chunk_normals(context: &[&BufferedChunk], at: usize, scanner: &ScannerPat
             }
         }
     }
-    let mut grid: HashMap<Cell, Vec<u32>> = HashMap::new();
+    let mut grid: HashMap<Cell, Vec<u32>, FixedState> = HashMap::with_hasher(FixedState::default());
     for (k, (p, _)) in points.iter().enumerate() {
         grid.entry(cell_of(*p)).or_default().push(k as u32);
     }
-    let r2 = NORMAL_RADIUS_M * NORMAL_RADIUS_M;
-    (0..n)
+    // Queries grouped by cell: one gather of the 27 neighbouring cells serves the whole group.
+    let mut queries: Vec<(Cell, u32)> = (0..n)
+        .filter(|&j| cur.binned.positions_m[j].is_finite() && times[j].is_finite())
+        .map(|j| (cell_of(cur.binned.positions_m[j]), j as u32))
+        .collect();
+    queries.par_sort_unstable();
+    let mut groups = Vec::new();
+    let mut start = 0;
+    while start < queries.len() {
+        let end = start + queries[start..].iter().take_while(|q| q.0 == queries[start].0).count();
+        groups.push(&queries[start..end]);
+        start = end;
+    }
+    let found: Vec<Vec<(u32, DVec3)>> = groups
         .into_par_iter()
-        .map(|j| {
-            let (p, t) = (cur.binned.positions_m[j], times[j]);
-            if !p.is_finite() || !t.is_finite() {
-                return DVec3::ZERO;
-            }
-            let (cx, cy, cz) = cell_of(p);
-            // Integer moments: count, sum of offsets, sum of products (upper triangle).
-            let (mut count, mut s, mut ss) = (0i64, [0i64; 3], [0i64; 6]);
+        .map(|group| {
+            let (cx, cy, cz) = group[0].0;
+            let mut candidates: Vec<(DVec3, f64)> = Vec::new();
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
-                        let Some(members) = grid.get(&(cx + dx, cy + dy, cz + dz)) else { continue };
-                        for &k in members {
-                            let (q, tq) = points[k as usize];
-                            let d = q - p;
-                            if d.length_squared() > r2 || (tq - t).abs() > NORMAL_WINDOW_S {
-                                continue;
-                            }
-                            let v = [d.x, d.y, d.z].map(|c| (c * QUANTUM_PER_M).round() as i64);
-                            count += 1;
-                            for a in 0..3 {
-                                s[a] += v[a];
-                            }
-                            ss[0] += v[0] * v[0];
-                            ss[1] += v[0] * v[1];
-                            ss[2] += v[0] * v[2];
-                            ss[3] += v[1] * v[1];
-                            ss[4] += v[1] * v[2];
-                            ss[5] += v[2] * v[2];
+                        if let Some(members) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
+                            candidates.extend(members.iter().map(|&k| points[k as usize]));
                         }
                     }
                 }
             }
-            if count < MIN_NEIGHBOURS {
-                return DVec3::ZERO;
-            }
-            let m = |k: usize, a: usize, b: usize| ss[k] as f64 - s[a] as f64 * s[b] as f64 / count as f64;
-            let cov = [
-                [m(0, 0, 0), m(1, 0, 1), m(2, 0, 2)],
-                [m(1, 0, 1), m(3, 1, 1), m(4, 1, 2)],
-                [m(2, 0, 2), m(4, 1, 2), m(5, 2, 2)],
-            ];
-            let (values, vectors) = symmetric_eigen(&cov);
-            // NaN eigenvalues fail too.
-            let planar = values[1] > MIN_EIGEN_RATIO * values[0].max(0.0);
-            if !planar {
-                return DVec3::ZERO;
-            }
-            let normal = DVec3::from_array(vectors[0]).normalize_or_zero();
-            match scanner.at(t) {
-                Some(s) if normal.dot(s - p) < 0.0 => -normal,
-                Some(_) => normal,
-                None => DVec3::ZERO,
-            }
+            group
+                .iter()
+                .map(|&(_, j)| {
+                    let (p, t) = (cur.binned.positions_m[j as usize], times[j as usize]);
+                    (j, normal_at(p, t, &candidates, scanner))
+                })
+                .collect()
         })
-        .collect()
+        .collect();
+    let mut normals = vec![DVec3::ZERO; n];
+    for (j, normal) in found.into_iter().flatten() {
+        normals[j as usize] = normal;
+    }
+    normals
+}
+
+/// The oriented PCA normal at `p` (time `t`) from the `candidates` within reach (zero: none).
+/// Integer moments (count, offset sums, product sums): exact, so the order of `candidates` does
+/// not matter.
+fn normal_at(p: DVec3, t: f64, candidates: &[(DVec3, f64)], scanner: &ScannerPath<'_>) -> DVec3 {
+    let r2 = NORMAL_RADIUS_M * NORMAL_RADIUS_M;
+    let (mut count, mut s, mut ss) = (0i64, [0i64; 3], [0i64; 6]);
+    for &(q, tq) in candidates {
+        let d = q - p;
+        if d.length_squared() > r2 || (tq - t).abs() > NORMAL_WINDOW_S {
+            continue;
+        }
+        let v = [d.x, d.y, d.z].map(|c| (c * QUANTUM_PER_M).round() as i64);
+        count += 1;
+        for a in 0..3 {
+            s[a] += v[a];
+        }
+        ss[0] += v[0] * v[0];
+        ss[1] += v[0] * v[1];
+        ss[2] += v[0] * v[2];
+        ss[3] += v[1] * v[1];
+        ss[4] += v[1] * v[2];
+        ss[5] += v[2] * v[2];
+    }
+    if count < MIN_NEIGHBOURS {
+        return DVec3::ZERO;
+    }
+    let m = |k: usize, a: usize, b: usize| ss[k] as f64 - s[a] as f64 * s[b] as f64 / count as f64;
+    let cov = [
+        [m(0, 0, 0), m(1, 0, 1), m(2, 0, 2)],
+        [m(1, 0, 1), m(3, 1, 1), m(4, 1, 2)],
+        [m(2, 0, 2), m(4, 1, 2), m(5, 2, 2)],
+    ];
+    let (values, vectors) = symmetric_eigen(&cov);
+    // NaN eigenvalues fail too.
+    let planar = values[1] > MIN_EIGEN_RATIO * values[0].max(0.0);
+    if !planar {
+        return DVec3::ZERO;
+    }
+    let normal = DVec3::from_array(vectors[0]).normalize_or_zero();
+    match scanner.at(t) {
+        Some(s) if normal.dot(s - p) < 0.0 => -normal,
+        Some(_) => normal,
+        None => DVec3::ZERO,
+    }
 }
 
 /// Whether a point at `p_m` with unit `normal` (zero: unknown) faces away from a camera at

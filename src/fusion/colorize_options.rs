@@ -49,7 +49,7 @@ pub struct ColorizeOptions {
     /// the scanner) faces away from a camera by more than this cosine (`n . v < -cos`, v the unit
     /// vector to the camera) is not visible to it. None = off (input without GPS times: off).
     /// Default `Some(0.0)`: on the 200 m corridor painted-through 1.22 % -> 0.64 %, visible-uncoloured
-    /// 0.78 % -> 0.79 % (benches/README.md, issue 13 fourth pass).
+    /// 0.78 % -> 0.79 %, at about twice the run time (benches/README.md, issue 13 fourth pass).
     #[serde(default = "default_backface_min_cos")]
     pub backface_min_cos: Option<f64>,
     /// RGB (8-bit) of the points no image colours when the input has no RGB (input RGB is kept
