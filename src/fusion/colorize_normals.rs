@@ -75,9 +75,17 @@ pub fn chunk_normals(context: &[&BufferedChunk], at: usize, scanner: &ScannerPat
             }
         }
     }
-    let mut grid: HashMap<Cell, Vec<u32>, FixedState> = HashMap::with_hasher(FixedState::default());
-    for (k, (p, _)) in points.iter().enumerate() {
-        grid.entry(cell_of(*p)).or_default().push(k as u32);
+    // The points sorted by cell (in parallel; ties by index, so a cell's members keep their order),
+    // and each cell's range in that order.
+    let mut keyed: Vec<(Cell, u32)> =
+        points.par_iter().enumerate().map(|(k, (p, _))| (cell_of(*p), k as u32)).collect();
+    keyed.par_sort_unstable();
+    let mut grid: HashMap<Cell, (usize, usize), FixedState> = HashMap::with_hasher(FixedState::default());
+    let mut first = 0;
+    while first < keyed.len() {
+        let end = first + keyed[first..].iter().take_while(|q| q.0 == keyed[first].0).count();
+        grid.insert(keyed[first].0, (first, end));
+        first = end;
     }
     // Queries grouped by cell: one gather of the 27 neighbouring cells serves the whole group.
     let mut queries: Vec<(Cell, u32)> = (0..n)
@@ -100,8 +108,8 @@ pub fn chunk_normals(context: &[&BufferedChunk], at: usize, scanner: &ScannerPat
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
-                        if let Some(members) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
-                            candidates.extend(members.iter().map(|&k| points[k as usize]));
+                        if let Some(&(a, b)) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
+                            candidates.extend(keyed[a..b].iter().map(|&(_, k)| points[k as usize]));
                         }
                     }
                 }
@@ -133,7 +141,7 @@ fn normal_at(p: DVec3, t: f64, candidates: &[(DVec3, f64)], scanner: &ScannerPat
         if d.length_squared() > r2 || (tq - t).abs() > NORMAL_WINDOW_S {
             continue;
         }
-        let v = [d.x, d.y, d.z].map(|c| (c * QUANTUM_PER_M).round() as i64);
+        let v = [quantum(d.x), quantum(d.y), quantum(d.z)];
         count += 1;
         for a in 0..3 {
             s[a] += v[a];
@@ -166,6 +174,15 @@ fn normal_at(p: DVec3, t: f64, candidates: &[(DVec3, f64)], scanner: &ScannerPat
         Some(_) => normal,
         None => DVec3::ZERO,
     }
+}
+
+/// `x_m` in quanta, rounded half away from zero: `round()` without its libm call (x86-64's baseline
+/// has no rounding instruction). |x| < 2^13 quanta here, so adding the half is exact whenever the
+/// fraction is not within 2^-38 of one half, and then this equals `(x * QUANTUM_PER_M).round()`.
+#[inline]
+fn quantum(x_m: f64) -> i64 {
+    let x = x_m * QUANTUM_PER_M;
+    (x + 0.5f64.copysign(x)) as i64
 }
 
 /// Whether a point at `p_m` with unit `normal` (zero: unknown) faces away from a camera at
