@@ -100,11 +100,13 @@ fn policy_arg(name: &str) -> PyResult<ColorPolicy> {
 /// occlusion testing and writes `output` (LAS/LAZ with RGB, `image_id`, `view_count`), as
 /// `georay colorize` does with the same options and defaults. Returns the summary (the CLI's
 /// `--json` object, `diagnosis` included when under half the points were coloured).
+/// `backface_test=False` is `--no-backface-test`; `solve_exposure` reads the input twice.
 #[pyfunction]
 #[pyo3(signature = (
     project, input, output, *, policy = "medoid", chunk_points = None, time_window_s = 4.0, occluder_window_s = 2.0,
     splat_radius_px = 3, max_incidence_deg = None, depth_tolerance_m = None, depth_tolerance_relative = None,
-    depth_test = true, normalize_exposure = false, uncolored_rgb = (0, 0, 0), backend = "auto"
+    depth_test = true, normalize_exposure = false, solve_exposure = false, backface_test = true,
+    backface_min_cos = 0.0, uncolored_rgb = (0, 0, 0), backend = "auto"
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn colorize<'py>(
@@ -122,6 +124,9 @@ pub fn colorize<'py>(
     depth_tolerance_relative: Option<f64>,
     depth_test: bool,
     normalize_exposure: bool,
+    solve_exposure: bool,
+    backface_test: bool,
+    backface_min_cos: f64,
     uncolored_rgb: (u8, u8, u8),
     backend: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -139,6 +144,8 @@ pub fn colorize<'py>(
         },
         depth_test,
         normalize_exposure,
+        solve_exposure,
+        backface_min_cos: backface_test.then_some(backface_min_cos),
         uncolored_rgb: [uncolored_rgb.0, uncolored_rgb.1, uncolored_rgb.2],
     };
     let lib_project = &project.inner;

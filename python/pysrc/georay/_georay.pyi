@@ -217,6 +217,9 @@ def colorize(
     depth_tolerance_relative: Optional[float] = None,
     depth_test: bool = True,
     normalize_exposure: bool = False,
+    solve_exposure: bool = False,
+    backface_test: bool = True,
+    backface_min_cos: float = 0.0,
     uncolored_rgb: Tuple[int, int, int] = (0, 0, 0),
     backend: _Backend = "auto",
 ) -> Dict[str, Any]:
