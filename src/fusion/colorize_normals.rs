@@ -177,8 +177,9 @@ fn normal_at(p: DVec3, t: f64, candidates: &[(DVec3, f64)], scanner: &ScannerPat
 }
 
 /// `x_m` in quanta, rounded half away from zero: `round()` without its libm call (x86-64's baseline
-/// has no rounding instruction). |x| < 2^13 quanta here, so adding the half is exact whenever the
-/// fraction is not within 2^-38 of one half, and then this equals `(x * QUANTUM_PER_M).round()`.
+/// has no rounding instruction). |x| < 2^13 quanta here, so the sum `x + 0.5` is within 2^-39 of
+/// exact and can only round across an integer when x's fraction is that close to one half;
+/// elsewhere this equals `(x * QUANTUM_PER_M).round()` (same bytes on the 200 m corridor).
 #[inline]
 fn quantum(x_m: f64) -> i64 {
     let x = x_m * QUANTUM_PER_M;
