@@ -25,7 +25,9 @@ use super::colorize_diagnosis::{diagnose, PointExtent, DIAGNOSE_BELOW_COLORED_FR
 use super::colorize_exposure::{usable_luma, Exposure, ExposurePairs, LumaObservation, SAMPLE_EVERY_POINTS};
 use super::colorize_images::ImageCache;
 use super::colorize_normals::{chunk_normals, faces_away, ScannerPath};
-use super::colorize_occluders::{droppable, project_occluders, read_ahead_done, BufferedChunk, DepthCache};
+use super::colorize_occluders::{
+    droppable, project_occluders, read_ahead_done, release_normal_grids, BufferedChunk, DepthCache,
+};
 use super::depth_map::{depth_growth_per_px, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
@@ -175,6 +177,7 @@ fn stream_with(
             run.summary.points_in += chunk.points.len() as u64;
             (pass.progress)(run.summary.points_in, pass.total_points);
         }
+        release_normal_grids(&mut context, at + 1);
         let drop = droppable(&context, at + 1, ahead_s).min(at + 1);
         context.drain(..drop);
     }

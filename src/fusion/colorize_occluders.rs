@@ -2,9 +2,12 @@
 //! each image's depth map is built once, from every point scanned within a window of its time.
 
 use std::collections::{BTreeMap, VecDeque};
+use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
+use super::colorize_normal_grid::NormalGrid;
+use super::colorize_normal_grid::NORMAL_WINDOW_S;
 use super::depth_map::{BinnedPoints, ImageView};
 use super::visibility::ViewDepth;
 use crate::gpu::GpuContext;
@@ -23,6 +26,9 @@ pub struct BufferedChunk {
     pub times_s: Option<Vec<f64>>,
     /// Earliest and latest finite time.
     pub span_s: Option<(f64, f64)>,
+    /// The back-face normals' neighbour grid of the timed points, built on first use and dropped
+    /// once no chunk being coloured needs it ([`BufferedChunk::release_normal_grid`]).
+    normal_grid: OnceLock<NormalGrid>,
 }
 
 impl BufferedChunk {
@@ -31,7 +37,19 @@ impl BufferedChunk {
         let binned = BinnedPoints::new(&chunk.positions_m);
         let times_s = chunk.gps_time_s.as_ref().map(|t| binned.order.par_iter().map(|&i| t[i]).collect::<Vec<f64>>());
         let span_s = times_s.as_deref().and_then(time_span_s);
-        Self { binned, times_s, span_s }
+        Self { binned, times_s, span_s, normal_grid: OnceLock::new() }
+    }
+
+    /// The neighbour grid of the points with finite position and time (None: the chunk has no
+    /// times).
+    pub fn normal_grid(&self) -> Option<&NormalGrid> {
+        let times = self.times_s.as_deref()?;
+        Some(self.normal_grid.get_or_init(|| NormalGrid::new(&self.binned.positions_m, times)))
+    }
+
+    /// Drop the neighbour grid (memory); a later [`BufferedChunk::normal_grid`] rebuilds it.
+    pub fn release_normal_grid(&mut self) {
+        self.normal_grid.take();
     }
 }
 
@@ -61,6 +79,18 @@ pub fn droppable(chunks: &VecDeque<BufferedChunk>, next: usize, ahead_s: f64) ->
             chunks.iter().take(next).take_while(|c| c.span_s.is_some_and(|(_, hi)| hi < lo - ahead_s)).count()
         }
         None => next.saturating_sub(1),
+    }
+}
+
+/// Drop the normal grids of the chunks before `next` that end more than the normal window before
+/// chunk `next` starts (no later chunk of time-ordered input reads them; a grid dropped too early
+/// is rebuilt, so the answer never depends on this).
+pub fn release_normal_grids(chunks: &mut VecDeque<BufferedChunk>, next: usize) {
+    let Some((lo, _)) = chunks.get(next).and_then(|c| c.span_s) else { return };
+    for c in chunks.iter_mut().take(next) {
+        if c.span_s.is_some_and(|(_, hi)| hi < lo - NORMAL_WINDOW_S) {
+            c.release_normal_grid();
+        }
     }
 }
 

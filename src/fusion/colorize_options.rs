@@ -1,7 +1,7 @@
 //! Colorize options (`georay colorize`'s flags, serialized in shard plans) and their checks.
 
 use super::colorize_blend::ColorPolicy;
-use super::colorize_normals::NORMAL_WINDOW_S;
+use super::colorize_normal_grid::NORMAL_WINDOW_S;
 use super::depth_map::DepthTolerance;
 use crate::{Error, Result};
 

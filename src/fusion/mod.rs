@@ -10,6 +10,7 @@ pub mod colorize_blend;
 pub mod colorize_diagnosis;
 pub mod colorize_exposure;
 pub mod colorize_images;
+pub mod colorize_normal_grid;
 pub mod colorize_normals;
 pub mod colorize_occluders;
 pub mod colorize_options;

@@ -124,6 +124,18 @@ pub struct GpuContext {
     health: std::sync::Arc<DeviceHealth>,
 }
 
+/// The adapter georay opens: the best one (high-performance preference) of the backends
+/// `WGPU_BACKEND` allows (`WGPU_ADAPTER_NAME` picks by name).
+async fn best_adapter() -> std::result::Result<wgpu::Adapter, wgpu::RequestAdapterError> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    instance
+        .request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        })
+        .await
+}
+
 impl GpuContext {
     /// Make the device on the best adapter (high performance preference); honours `WGPU_BACKEND`
     /// and `WGPU_ADAPTER_NAME`. Fails with the package to install when none exists.
@@ -138,14 +150,7 @@ impl GpuContext {
     }
 
     async fn new_async(options: &GpuOptions) -> Result<Self> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                ..Default::default()
-            })
-            .await
-            .map_err(|e| Error::NoAdapter(format!("{e}; {INSTALL_HINT}")))?;
+        let adapter = best_adapter().await.map_err(|e| Error::NoAdapter(format!("{e}; {INSTALL_HINT}")))?;
         let info = adapter.get_info();
         let mut wanted = wgpu::Features::SHADER_INT64 | wgpu::Features::SHADER_INT64_ATOMIC_MIN_MAX;
         if options.without_int64_atomics {
@@ -206,6 +211,13 @@ impl GpuContext {
     /// callers fall back to the u32 `splat_depth` where they are not).
     pub fn has_int64_atomics(&self) -> bool {
         self.adapter.has_int64_atomic_min_max
+    }
+
+    /// Whether the adapter [`Self::new`] would pick is a CPU one (lavapipe), found without opening
+    /// a device (None: no adapter). Honours `WGPU_BACKEND` and `WGPU_ADAPTER_NAME` as `new` does.
+    pub fn probe_cpu_adapter() -> Option<bool> {
+        let adapter = pollster::block_on(best_adapter()).ok()?;
+        Some(adapter.get_info().device_type == wgpu::DeviceType::Cpu)
     }
 
     /// wgpu devices this process has created (a whole `georay` run makes at most one).

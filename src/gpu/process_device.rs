@@ -39,4 +39,15 @@ impl ProcessDevice {
     pub fn resolve(&self, backend: Backend) -> Result<ResolvedBackend<'_>> {
         ResolvedBackend::resolve(backend, || self.get())
     }
+
+    /// [`Self::resolve`] for jobs that never draw: where no device is open yet, `Auto` on a CPU
+    /// adapter takes the CPU twins without opening one (the answer is the same; lavapipe's device
+    /// holds ~70 MiB the job would never use).
+    pub fn resolve_compute(&self, backend: Backend) -> Result<ResolvedBackend<'_>> {
+        if matches!(backend, Backend::Auto) && self.opened().is_none() && GpuContext::probe_cpu_adapter() == Some(true)
+        {
+            return Ok(ResolvedBackend::cpu());
+        }
+        self.resolve(backend)
+    }
 }

@@ -1,7 +1,7 @@
 //! The GPU context: an adapter must exist in CI (lavapipe); a missing one fails, never skips. A
 //! requested backend resolves against one device; a broken shader is an error, not a panic.
 
-use georay::gpu::{Compute, ComputeKernel, GpuContext, ResolvedBackend};
+use georay::gpu::{Compute, ComputeKernel, GpuContext, ProcessDevice, ResolvedBackend};
 use georay::{Backend, Error};
 
 #[test]
@@ -10,6 +10,21 @@ fn adapter_exists_and_reports_its_limits() {
     assert!(!ctx.adapter.name.is_empty());
     assert!(ctx.adapter.max_storage_buffer_binding_size >= 128 << 20, "{:?}", ctx.adapter);
     assert!(ctx.max_binding_bytes() <= ctx.adapter.max_buffer_size);
+}
+
+/// Jobs that never draw (colorize): `Auto` on a CPU adapter computes on the CPU twins and opens
+/// no device; on a real GPU it opens one and computes there.
+#[test]
+fn resolve_compute_opens_no_device_on_a_cpu_adapter() {
+    let ctx = GpuContext::new().expect("a wgpu adapter is required for tests (install mesa-vulkan-drivers)");
+    assert_eq!(GpuContext::probe_cpu_adapter(), Some(ctx.is_cpu_adapter), "the probe finds the adapter new() opens");
+    let device = ProcessDevice::new();
+    let auto = device.resolve_compute(Backend::Auto).unwrap();
+    let want = if ctx.is_cpu_adapter { Compute::Cpu } else { Compute::Gpu };
+    assert_eq!(auto.compute(), want, "{auto:?}");
+    assert_eq!(device.opened().is_some(), !ctx.is_cpu_adapter, "{auto:?}");
+    let cpu = device.resolve_compute(Backend::Cpu).unwrap();
+    assert_eq!(cpu.compute(), Compute::Cpu);
 }
 
 #[test]

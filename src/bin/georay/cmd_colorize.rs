@@ -120,7 +120,7 @@ pub fn run(args: Args, device: &crate::device::Device) -> anyhow::Result<()> {
         backface_min_cos: (!args.no_backface_test).then_some(args.backface_min_cos),
         uncolored_rgb: args.uncolored_rgb,
     };
-    let backend = device.resolve(args.backend)?;
+    let backend = device.resolve_compute(args.backend)?;
     let bar = crate::progress::bar(!args.json);
     let summary = colorize_file(&project, &input, &args.out, &options, backend, &mut |done, total| {
         bar.set_length(total);

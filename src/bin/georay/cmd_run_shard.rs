@@ -40,7 +40,7 @@ pub fn run(args: Args, device: &Device) -> anyhow::Result<()> {
         })?;
         vec![shard.index]
     };
-    let backend = device.resolve(args.backend)?;
+    let backend = device.resolve_compute(args.backend)?;
     // Views (`georay plan --views`) are drawn by the headless renderer: a wgpu adapter is needed.
     let gpu = match plan.plan.views {
         Some(_) => Some(device.get()?),
