@@ -158,11 +158,14 @@ fn stream_with(
     loop {
         while !eof && (pending.is_empty() || !read_ahead_done(&context, context.len() - pending.len(), ahead_s)) {
             match (pass.next)(options.chunk_points)? {
-                Some(chunk) => {
+                Some(mut chunk) => {
                     let buffered = BufferedChunk::new(&chunk.points);
                     if chunk.color {
                         extent.add(&chunk.points.positions_m, buffered.span_s);
                     }
+                    // The buffered copy holds the positions until the chunk is coloured (memory:
+                    // ~10 chunks wait here).
+                    chunk.points.positions_m = Vec::new();
                     context.push_back(buffered);
                     pending.push_back(chunk);
                 }
@@ -172,9 +175,12 @@ fn stream_with(
         let at = context.len() - pending.len();
         let Some(chunk) = pending.pop_front() else { break };
         if chunk.color {
-            let colored = run.color_chunk(&context, at, &chunk.points)?;
+            let mut points = chunk.points;
+            points.positions_m = context.get(at).map(BufferedChunk::positions_in_chunk_order).unwrap_or_default();
+            let n = points.len() as u64;
+            let colored = run.color_chunk(&context, at, points)?;
             (pass.emit)(colored)?;
-            run.summary.points_in += chunk.points.len() as u64;
+            run.summary.points_in += n;
             (pass.progress)(run.summary.points_in, pass.total_points);
         }
         release_normal_grids(&mut context, at + 1);
@@ -226,7 +232,7 @@ struct Run<'a> {
 
 impl Run<'_> {
     /// Colour `cur`, which is `context[at]`; the rest of `context` is occluder context.
-    fn color_chunk(&mut self, context: &VecDeque<BufferedChunk>, at: usize, cur: &PointChunk) -> Result<PointChunk> {
+    fn color_chunk(&mut self, context: &VecDeque<BufferedChunk>, at: usize, mut cur: PointChunk) -> Result<PointChunk> {
         self.summary.chunks += 1;
         let Some(buffered) = context.get(at) else {
             return Err(Error::InvalidInput(format!("chunk {at} is not buffered")));
@@ -340,7 +346,7 @@ impl Run<'_> {
                         } else {
                             f64::NAN
                         };
-                        let point = first_point + binned.order[j] as u64;
+                        let point = first_point + u64::from(binned.order[j]);
                         if collect && point % SAMPLE_EVERY_POINTS == 0 {
                             if let Some(luma) = usable_luma(sample.rgb) {
                                 lumas.push(LumaObservation { point, image_id: id, luma });
@@ -373,9 +379,10 @@ impl Run<'_> {
         // Scatter back to the chunk's order; uncoloured points keep the input's RGB where it has one.
         let n = cur.len();
         let fallback = o.uncolored_rgb.map(|c| u16::from(c) * 257);
-        let mut rgb: Vec<[u16; 3]> = cur.rgb_u16.clone().unwrap_or_else(|| vec![fallback; n]);
+        let mut rgb: Vec<[u16; 3]> = cur.rgb_u16.take().unwrap_or_else(|| vec![fallback; n]);
         let (mut image_id, mut view_count) = (vec![UNCOLORED_IMAGE_ID; n], vec![0u16; n]);
         for (j, (&i, c)) in binned.order.iter().zip(&sorted_colors).enumerate() {
+            let i = i as usize;
             view_count[i] = c.view_count;
             let chosen = match sorted_views.get(j).and_then(NearestViews::medoid) {
                 Some((id, medoid_rgb)) => Some((id, rgb_u16_of(medoid_rgb))),
@@ -386,7 +393,7 @@ impl Run<'_> {
             }
         }
         self.summary.points_colored += image_id.iter().filter(|&&id| id != UNCOLORED_IMAGE_ID).count() as u64;
-        let mut out = cur.clone();
+        let mut out = cur;
         out.rgb_u16 = Some(rgb);
         out.extra.retain(|f| f.name != IMAGE_ID_FIELD && f.name != VIEW_COUNT_FIELD);
         out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(image_id)));

@@ -136,7 +136,7 @@ mod tests {
                 continue;
             }
             found += 1;
-            let want = truth[buffered.binned.order[j]];
+            let want = truth[buffered.binned.order[j] as usize];
             assert!(n.dot(want) > 20f64.to_radians().cos(), "point {j}: {n} vs {want}");
         }
         assert!(found * 10 >= normals.len() * 9, "{found} of {} normals", normals.len());

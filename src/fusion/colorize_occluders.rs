@@ -4,6 +4,7 @@
 use std::collections::{BTreeMap, VecDeque};
 use std::sync::OnceLock;
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 use super::colorize_normal_grid::NormalGrid;
@@ -35,9 +36,19 @@ impl BufferedChunk {
     /// Bin `chunk`'s points and keep their times.
     pub fn new(chunk: &PointChunk) -> Self {
         let binned = BinnedPoints::new(&chunk.positions_m);
-        let times_s = chunk.gps_time_s.as_ref().map(|t| binned.order.par_iter().map(|&i| t[i]).collect::<Vec<f64>>());
+        let times_s =
+            chunk.gps_time_s.as_ref().map(|t| binned.order.par_iter().map(|&i| t[i as usize]).collect::<Vec<f64>>());
         let span_s = times_s.as_deref().and_then(time_span_s);
         Self { binned, times_s, span_s, normal_grid: OnceLock::new() }
+    }
+
+    /// The positions in the read chunk's order (the binned copy scattered back: the same values).
+    pub fn positions_in_chunk_order(&self) -> Vec<DVec3> {
+        let mut positions_m = vec![DVec3::ZERO; self.binned.positions_m.len()];
+        for (&i, p) in self.binned.order.iter().zip(&self.binned.positions_m) {
+            positions_m[i as usize] = *p;
+        }
+        positions_m
     }
 
     /// The neighbour grid of the points with finite position and time (None: the chunk has no

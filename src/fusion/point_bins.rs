@@ -25,8 +25,9 @@ pub struct PointBin {
 pub struct BinnedPoints {
     /// Positions in cell order.
     pub positions_m: Vec<DVec3>,
-    /// `order[j]` = index in the chunk of `positions_m[j]`.
-    pub order: Vec<usize>,
+    /// `order[j]` = index in the chunk of `positions_m[j]` (u32: a chunk holds fewer than 2^32
+    /// points; half the memory of usize, and ~10 chunks are buffered).
+    pub order: Vec<u32>,
     /// The cells, in order, covering `positions_m` exactly.
     pub bins: Vec<PointBin>,
 }
@@ -46,10 +47,10 @@ impl BinnedPoints {
         // (packed cell, index) when every cell fits 21 bits a coordinate (+-2,097 km): the same
         // order as sorting the wide keys (the packing is monotonic), 16 bytes a key instead of 40.
         let packed: Option<Vec<(u64, u32)>> = keys.par_iter().map(pack_cell_key).collect();
-        let (order, cells): (Vec<usize>, Vec<u64>) = match packed {
+        let (order, cells): (Vec<u32>, Vec<u64>) = match packed {
             Some(mut packed) => {
                 packed.par_sort_unstable();
-                packed.par_iter().map(|&(c, i)| (i as usize, c)).unzip()
+                packed.par_iter().map(|&(c, i)| (i, c)).unzip()
             }
             None => {
                 let mut keys = keys;
@@ -61,10 +62,10 @@ impl BinnedPoints {
                     id
                 });
                 let ids: Vec<u64> = keys.first().map(|_| 0).into_iter().chain(ids).collect();
-                (keys.iter().map(|k| k.4).collect(), ids)
+                (keys.iter().map(|k| k.4 as u32).collect(), ids)
             }
         };
-        let positions_m: Vec<DVec3> = order.par_iter().map(|&i| points[i]).collect();
+        let positions_m: Vec<DVec3> = order.par_iter().map(|&i| points[i as usize]).collect();
         let mut bins = Vec::new();
         let mut start = 0;
         while start < cells.len() {

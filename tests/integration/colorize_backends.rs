@@ -50,7 +50,7 @@ fn colorize_bin_culling_keeps_every_point_in_view_with_identical_projection() {
         for &(b, offset) in &kept {
             let bin = binned.bins[b];
             for (k, p) in out[offset..offset + bin.end - bin.start].iter().enumerate() {
-                let i = binned.order[bin.start + k];
+                let i = binned.order[bin.start + k] as usize;
                 assert_eq!(*p, full[i], "point {i}");
                 seen[i] = true;
             }
