@@ -274,7 +274,9 @@ impl Run<'_> {
             let project_gpu = self.gpu.map(|(c, p)| (c, p.splat.project_pipeline()));
             let view = ImageView::new(camera, &im.camera_from_world)?;
             projected.clear();
-            let kept = view.project_bins(project_gpu, binned, &mut scratch, &mut projected)?;
+            // Only the points that may lie within the time window of the image are projected.
+            let bins = buffered.bins_within(im.trajectory_time_s, o.time_window_s);
+            let kept = view.project_bin_list(project_gpu, &binned.positions_m, &bins, &mut scratch, &mut projected)?;
             // Frustum test before decoding: skip images none of the chunk's points fall in.
             if !projected.iter().any(|p| p.code == 0) {
                 continue;
@@ -305,9 +307,9 @@ impl Run<'_> {
                 None
             };
             let samples = sample_view(backend, camera, img, &projected, depth, &o.depth_tolerance)?;
-            let ranges = bin_ranges(binned, &kept);
-            let jobs = bin_slices(&mut sorted_colors, binned, &kept);
-            let view_jobs = bin_slices(&mut sorted_views, binned, &kept);
+            let ranges = bin_ranges(&bins, &kept);
+            let jobs = bin_slices(&mut sorted_colors, &bins, &kept);
+            let view_jobs = bin_slices(&mut sorted_views, &bins, &kept);
             // Exposure: the first pass samples every SAMPLE_EVERY_POINTS-th input point's luma, the
             // second divides this image's colours by its solved gain.
             let inv_gain = match &self.exposure {

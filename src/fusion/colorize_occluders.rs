@@ -1,6 +1,7 @@
 //! Chunk-independent occluders for colorization: a time-ordered buffer of binned chunks from which
 //! each image's depth map is built once, from every point scanned within a window of its time.
 
+use std::borrow::Cow;
 use std::collections::{BTreeMap, VecDeque};
 use std::sync::OnceLock;
 
@@ -10,11 +11,16 @@ use rayon::prelude::*;
 use super::colorize_normal_grid::NormalGrid;
 use super::colorize_normal_grid::NORMAL_WINDOW_S;
 use super::depth_map::{BinnedPoints, ImageView};
+use super::point_bins::PointBin;
 use super::visibility::ViewDepth;
 use crate::gpu::GpuContext;
 use crate::io::PointChunk;
 use crate::kernels::project_points::{ProjectPointsPipeline, ProjectedPoint};
 use crate::Result;
+
+/// Bins narrowed to a time window keep this much more on either side, seconds: far above the
+/// rounding of `t - t_image` (~1e-10 s for GPS times), so no point the exact test keeps is cut.
+pub const NARROWING_MARGIN_S: f64 = 1e-3;
 
 /// Projection code given to buffered points outside an image's occluder window (not splatted).
 const OUTSIDE_WINDOW_CODE: u32 = u32::MAX;
@@ -27,6 +33,9 @@ pub struct BufferedChunk {
     pub times_s: Option<Vec<f64>>,
     /// Earliest and latest finite time.
     pub span_s: Option<(f64, f64)>,
+    /// Per bin: whether its times ascend (time-ordered input; NaN breaks it), so a time window is
+    /// one contiguous range of it.
+    bins_time_sorted: Vec<bool>,
     /// The back-face normals' neighbour grid of the timed points, built on first use and dropped
     /// once no chunk being coloured needs it ([`BufferedChunk::release_normal_grid`]).
     normal_grid: OnceLock<NormalGrid>,
@@ -39,7 +48,34 @@ impl BufferedChunk {
         let times_s =
             chunk.gps_time_s.as_ref().map(|t| binned.order.par_iter().map(|&i| t[i as usize]).collect::<Vec<f64>>());
         let span_s = times_s.as_deref().and_then(time_span_s);
-        Self { binned, times_s, span_s, normal_grid: OnceLock::new() }
+        let bins_time_sorted = match times_s.as_deref() {
+            Some(t) => binned.bins.par_iter().map(|b| t[b.start..b.end].is_sorted()).collect(),
+            None => Vec::new(),
+        };
+        Self { binned, times_s, span_s, bins_time_sorted, normal_grid: OnceLock::new() }
+    }
+
+    /// The bins narrowed to the points that may lie within `window_s` of `time_s` (a superset:
+    /// callers still test each point): a time-sorted bin to its range within the window widened
+    /// by [`NARROWING_MARGIN_S`], any other bin whole. Without times, the bins as they are.
+    pub fn bins_within(&self, time_s: f64, window_s: f64) -> Cow<'_, [PointBin]> {
+        let Some(times) = self.times_s.as_deref() else { return Cow::Borrowed(&self.binned.bins) };
+        if !(time_s.is_finite() && window_s.is_finite()) {
+            return Cow::Borrowed(&self.binned.bins);
+        }
+        let (lo, hi) = (time_s - window_s - NARROWING_MARGIN_S, time_s + window_s + NARROWING_MARGIN_S);
+        let bins = self.binned.bins.iter().zip(&self.bins_time_sorted).map(|(b, &sorted)| {
+            if !sorted {
+                return *b;
+            }
+            let t = &times[b.start..b.end];
+            PointBin {
+                start: b.start + t.partition_point(|&x| x < lo),
+                end: b.start + t.partition_point(|&x| x <= hi),
+                ..*b
+            }
+        });
+        Cow::Owned(bins.collect())
     }
 
     /// The positions in the read chunk's order (the binned copy scattered back: the same values).
@@ -121,10 +157,11 @@ pub fn project_occluders<'a>(
         if chunk.span_s.is_some_and(|(lo, hi)| lo > image_time_s + window_s || hi < image_time_s - window_s) {
             continue;
         }
-        let kept = view.project_bins(gpu, &chunk.binned, scratch, out)?;
+        let bins = chunk.bins_within(image_time_s, window_s);
+        let kept = view.project_bin_list(gpu, &chunk.binned.positions_m, &bins, scratch, out)?;
         let Some(times) = &chunk.times_s else { continue };
         for (bin_index, offset) in kept {
-            let Some(bin) = chunk.binned.bins.get(bin_index) else { continue };
+            let Some(bin) = bins.get(bin_index) else { continue };
             let (t, p) = (times.get(bin.start..bin.end).unwrap_or_default(), out.get_mut(offset..).unwrap_or_default());
             for (p, &t) in p.iter_mut().zip(t) {
                 if outside(t) {

@@ -236,10 +236,23 @@ impl ImageView {
         scratch: &mut Vec<f32>,
         out: &mut Vec<ProjectedPoint>,
     ) -> Result<Vec<(usize, usize)>> {
+        self.project_bin_list(gpu, &points.positions_m, &points.bins, scratch, out)
+    }
+
+    /// [`Self::project_bins`] over `bins` (ranges of `positions_m`, increasing and disjoint, e.g.
+    /// a [`BinnedPoints`]' bins narrowed to a time window); empty bins are left out.
+    pub fn project_bin_list(
+        &self,
+        gpu: Option<(&GpuContext, &ProjectPointsPipeline)>,
+        positions_m: &[DVec3],
+        bins: &[PointBin],
+        scratch: &mut Vec<f32>,
+        out: &mut Vec<ProjectedPoint>,
+    ) -> Result<Vec<(usize, usize)>> {
         let mut kept = Vec::new();
         let base = out.len();
         let mut offset = base;
-        for (i, bin) in points.bins.iter().enumerate().filter(|(_, b)| self.may_see(b)) {
+        for (i, bin) in bins.iter().enumerate().filter(|(_, b)| b.end > b.start && self.may_see(b)) {
             kept.push((i, offset));
             offset += bin.end - bin.start;
         }
@@ -250,7 +263,7 @@ impl ImageView {
         let mut jobs = Vec::with_capacity(kept.len());
         let mut rest = scratch.as_mut_slice();
         for &(i, _) in &kept {
-            let slice = points.bins.get(i).and_then(|b| points.positions_m.get(b.start..b.end)).unwrap_or_default();
+            let slice = bins.get(i).and_then(|b| positions_m.get(b.start..b.end)).unwrap_or_default();
             let (head, tail) = std::mem::take(&mut rest).split_at_mut(slice.len() * 3);
             jobs.push((head, slice));
             rest = tail;
