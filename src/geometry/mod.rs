@@ -1,6 +1,7 @@
 //! Poses, rotation conventions, sensor mounting (lever arm + boresight) and local origins, all f64.
 
 pub mod geodesy;
+pub mod key_packing;
 pub mod linalg;
 mod local_origin;
 mod mounting;

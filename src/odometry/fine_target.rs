@@ -5,6 +5,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::geometry::key_packing::{sorted_packed, KeyPacking};
 use crate::registration::{voxel_key, FinestTarget};
 
 /// One finest-registration voxel inside a map voxel.
@@ -58,45 +59,28 @@ pub(crate) fn fine_cells(points_m: &[DVec3], normals: &[Option<DVec3>], fine_m: 
         .collect()
 }
 
-/// Bits per axis of a packed key, and the bias that makes an offset from the origin non-negative.
-const PACK_BITS: u32 = 21;
-const PACK_BIAS: i64 = 1 << (PACK_BITS - 1);
-
 /// Every voxel's fine cells merged in key order (keys are unique across voxels when they nest, so
-/// the parallel sort has one result). Keys within 2^20 cells of the first one's are packed into a
-/// u64 (biased offsets, so the packed order is the (ix, iy, iz) order) and sorted with their
-/// index: a 16-byte sort instead of one through the cells.
+/// the sort has one result): the keys packed with each cell's position into one u64
+/// ([`KeyPacking`], tight to the keys' range) and sorted, then the cells read through references
+/// (no copy of the ~90-byte cells), in parallel.
 pub(crate) fn merge_in_key_order<'a>(cells: impl Iterator<Item = &'a [FineCell]>) -> FinestTarget {
-    let all: Vec<FineCell> = cells.flat_map(|c| c.iter().copied()).collect();
-    let Some(origin) = all.first().map(|c| c.key) else { return FinestTarget::default() };
-    let pack = |k: [i64; 3]| -> Option<u64> {
-        let mut packed = 0u64;
-        for a in 0..3 {
-            let o = k[a].checked_sub(origin[a])?.checked_add(PACK_BIAS)?;
-            if !(0..2 * PACK_BIAS).contains(&o) {
-                return None;
-            }
-            packed = packed << PACK_BITS | o as u64;
-        }
-        Some(packed)
-    };
-    let packed: Option<Vec<(u64, u32)>> =
-        all.iter().enumerate().map(|(i, c)| pack(c.key).map(|k| (k, i as u32))).collect();
-    let order: Vec<usize> = match packed {
-        Some(mut keyed) => {
-            keyed.par_sort_unstable();
-            keyed.into_iter().map(|(_, i)| i as usize).collect()
+    let all: Vec<&FineCell> = cells.flat_map(|c| c.iter()).collect();
+    let keys: Vec<[i64; 3]> = all.par_iter().map(|c| c.key).collect();
+    let order: Vec<usize> = match KeyPacking::of_keys(&keys) {
+        Some(packing) => {
+            let sorted = sorted_packed(&packing, keys.par_iter().copied());
+            sorted.par_iter().map(|&v| packing.index(v)).collect()
         }
         None => {
-            let mut keyed: Vec<([i64; 3], u32)> = all.iter().enumerate().map(|(i, c)| (c.key, i as u32)).collect();
+            let mut keyed: Vec<([i64; 3], u32)> = keys.iter().enumerate().map(|(i, &k)| (k, i as u32)).collect();
             keyed.par_sort_unstable();
             keyed.into_iter().map(|(_, i)| i as usize).collect()
         }
     };
     FinestTarget {
-        points_m: order.iter().map(|&i| all[i].centroid_m).collect(),
-        counts: order.iter().map(|&i| all[i].count).collect(),
-        normals: order.iter().map(|&i| all[i].normal).collect(),
+        points_m: order.par_iter().map(|&i| all[i].centroid_m).collect(),
+        counts: order.par_iter().map(|&i| all[i].count).collect(),
+        normals: order.par_iter().map(|&i| all[i].normal).collect(),
     }
 }
 

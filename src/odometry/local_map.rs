@@ -29,6 +29,28 @@ struct Voxel {
     fine: Vec<FineCell>,
 }
 
+/// One neighbour voxel's points for a normal: where its candidate indices start, and its box's
+/// lowest corner.
+struct Candidates<'a> {
+    points_m: &'a [DVec3],
+    first: usize,
+    lo_m: DVec3,
+}
+
+/// Slack on a box gap, metres: far above the rounding of `floor(p / voxel)` and of squared
+/// distances, so a skipped box never holds a point that would have entered.
+const GAP_SLACK_M: f64 = 1e-6;
+
+impl Candidates<'_> {
+    /// A lower bound of the squared distance from `p` to any point of the voxel (edge `voxel_m`).
+    fn gap_sq_m2(&self, p: DVec3, voxel_m: f64) -> f64 {
+        let below = self.lo_m - p;
+        let above = p - (self.lo_m + voxel_m);
+        let gap = (below.max(above) - GAP_SLACK_M).max(DVec3::ZERO);
+        gap.length_squared()
+    }
+}
+
 /// A voxel hash map of world points; its size is bounded by `max_points_per_voxel` and by the
 /// voxels within `max_distance_m` of the sensor (see [`LocalMap::remove_far_from`]).
 #[derive(Debug, Clone)]
@@ -165,37 +187,53 @@ impl LocalMap {
     /// voxels around it.
     fn voxel_normals(&self, slot: usize, from: usize, config: &NormalConfig) -> Vec<Option<DVec3>> {
         let [x, y, z] = self.voxels[slot].key;
-        // The 27 voxels' points in place (no copy), read in this order: a candidate's index is its
-        // position in the concatenation.
-        let mut candidates: Vec<&[DVec3]> = Vec::with_capacity(27);
+        // The 27 voxels' points in place (no copy), in this order: a candidate's index is its
+        // position in the concatenation (`first` + its position in its voxel).
+        let mut candidates: Vec<Candidates> = Vec::with_capacity(27);
+        let mut first = 0;
+        let mut own = 0;
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    if let Some(&s) = self.index.get(&[x + dx, y + dy, z + dz]) {
-                        candidates.push(&self.voxels[s].points_m);
+                    let key = [x + dx, y + dy, z + dz];
+                    if let Some(&s) = self.index.get(&key) {
+                        if s == slot {
+                            own = candidates.len();
+                        }
+                        let lo_m = DVec3::new(key[0] as f64, key[1] as f64, key[2] as f64) * self.voxel_m;
+                        let points_m = self.voxels[s].points_m.as_slice();
+                        candidates.push(Candidates { points_m, first, lo_m });
+                        first += points_m.len();
                     }
                 }
             }
         }
-        let k = NORMAL_NEIGHBOURS.min(candidates.iter().map(|c| c.len()).sum());
-        // The k nearest by (squared distance, candidate index), ascending: a bounded insertion
-        // over the candidates in index order (a candidate enters only when strictly smaller than
-        // the current k-th, so ties keep the smaller index, as a full sort by that pair would).
-        let mut nearest: Vec<(f64, DVec3)> = Vec::with_capacity(k + 1);
+        let k = NORMAL_NEIGHBOURS.min(first);
+        // Visited own voxel first, then the others in order, each skipped when its box lies farther
+        // than the k-th nearest so far (none of its points could enter).
+        let visit: Vec<usize> = std::iter::once(own).chain((0..candidates.len()).filter(|&c| c != own)).collect();
+        let mut nearest: Vec<(f64, usize, DVec3)> = Vec::with_capacity(k + 1);
         self.voxels[slot].points_m[from..]
             .iter()
             .map(|&p| {
                 nearest.clear();
-                for &c in candidates.iter().flat_map(|v| v.iter()) {
-                    let d = (c - p).length_squared();
-                    if nearest.len() == k && nearest.last().is_some_and(|w| d >= w.0) {
+                for &c in &visit {
+                    let cand = &candidates[c];
+                    if nearest.len() == k && nearest.last().is_some_and(|w| cand.gap_sq_m2(p, self.voxel_m) > w.0) {
                         continue;
                     }
-                    let at = nearest.partition_point(|w| w.0 <= d);
-                    nearest.insert(at, (d, c));
-                    nearest.truncate(k);
+                    for (j, &q) in cand.points_m.iter().enumerate() {
+                        let entry = (q - p).length_squared();
+                        let index = cand.first + j;
+                        if nearest.len() == k && nearest.last().is_some_and(|w| (entry, index) >= (w.0, w.1)) {
+                            continue;
+                        }
+                        let at = nearest.partition_point(|w| (w.0, w.1) < (entry, index));
+                        nearest.insert(at, (entry, index, q));
+                        nearest.truncate(k);
+                    }
                 }
-                normal_from_neighbours(p, nearest.iter().map(|&(_, c)| c), config)
+                normal_from_neighbours(p, nearest.iter().map(|w| w.2), config)
             })
             .collect()
     }

@@ -72,13 +72,21 @@ pub(super) fn register_from_finest(
     let mut clock = Instant::now();
     let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
     let plane = config.icp.method == IcpMethod::PointToPlane;
+    let (mut fine_source, mut fine_target) = (fine_source, fine_target);
     let mut stages = Vec::with_capacity(config.scales.len());
     let mut stage_timings = Vec::with_capacity(config.scales.len());
-    for &scale in &config.scales {
+    for (k, &scale) in config.scales.iter().enumerate() {
         let voxel_m = config.voxel_m * scale;
         let finest = voxel_m == finest_voxel_m;
+        // Every stage reads the finest clouds: the last one takes them.
+        let last_use = k + 1 == config.scales.len();
         // A target without normals (`None`) gets an empty list: IcpTarget reads that as "none".
-        let (source, (target, normals)) = if finest {
+        let (source, (target, normals)) = if finest && last_use {
+            (
+                std::mem::take(&mut fine_source.points_m),
+                (std::mem::take(&mut fine_target.points_m), fine_target.normals.take().unwrap_or_default()),
+            )
+        } else if finest {
             (
                 fine_source.points_m.clone(),
                 (fine_target.points_m.clone(), fine_target.normals.clone().unwrap_or_default()),

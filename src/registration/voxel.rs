@@ -5,6 +5,7 @@ use glam::DVec3;
 use hashbrown::HashMap;
 use rayon::prelude::*;
 
+use crate::geometry::key_packing::{sorted_packed, KeyPacking};
 use crate::geometry::voxel_hash_layout::floor_i64;
 use crate::{Error, Result};
 
@@ -99,6 +100,9 @@ fn downsample(
             reach < PACK_BIAS as u64
         });
     if fits {
+        if let Some(d) = sorted_centroids(points_m, weights, normals, voxel_m, key_lo, key_hi) {
+            return Ok(d);
+        }
         let pack = |p: DVec3| {
             let k = voxel_key(p, voxel_m);
             let o = [0, 1, 2].map(|a| (k[a] - origin[a] + PACK_BIAS) as u64);
@@ -117,6 +121,75 @@ fn downsample(
 /// Bits per axis of a packed key, and the bias that makes a signed offset non-negative.
 const PACK_BITS: u32 = 21;
 const PACK_BIAS: i64 = 1 << (PACK_BITS - 1);
+
+/// Points per parallel task of [`sorted_centroids`]' sums (each task ends at a voxel's end).
+const SUM_CHUNK_POINTS: usize = 4096;
+
+/// [`centroids_by_key`] by a parallel sort, when every voxel key (within `key_lo..=key_hi`, the
+/// cloud's lowest and highest per axis) and point index fit one u64 ([`KeyPacking`]): sorting
+/// those orders the points by voxel key `(ix, iy, iz)` and, within a voxel, by index, so each
+/// voxel's sums run in input order and are bit-identical to the hash pass's; voxels are summed in
+/// parallel (one task per run of whole voxels). None when the bits do not fit.
+fn sorted_centroids(
+    points_m: &[DVec3],
+    weights: Option<&[u32]>,
+    normals: Option<&[Option<DVec3>]>,
+    voxel_m: f64,
+    key_lo: [i64; 3],
+    key_hi: [i64; 3],
+) -> Option<DownsampledWithNormals> {
+    let packing = KeyPacking::new(key_lo, key_hi, points_m.len())?;
+    let keyed = sorted_packed(&packing, points_m.par_iter().map(|&p| voxel_key(p, voxel_m)));
+    // Task starts: every SUM_CHUNK_POINTS-th sorted point, moved forward to its voxel's start.
+    let mut starts = vec![0];
+    let mut at = SUM_CHUNK_POINTS;
+    while at < keyed.len() {
+        while at < keyed.len() && packing.cell(keyed[at]) == packing.cell(keyed[at - 1]) {
+            at += 1;
+        }
+        if at < keyed.len() {
+            starts.push(at);
+        }
+        at += SUM_CHUNK_POINTS;
+    }
+    starts.push(keyed.len());
+    let weight = |i: usize| weights.map_or(1, |w| w[i]);
+    let parts: Vec<DownsampledWithNormals> = starts
+        .par_windows(2)
+        .map(|w| {
+            let mut out = DownsampledWithNormals::default();
+            for run in keyed[w[0]..w[1]].chunk_by(|a, b| packing.cell(*a) == packing.cell(*b)) {
+                // The hash pass's sums, term for term (a weight of 1 adds `p * 1.0 = p`).
+                let (mut sum, mut n, mut normal_sum) = (DVec3::ZERO, 0u32, DVec3::ZERO);
+                for &v in run {
+                    let i = packing.index(v);
+                    sum += points_m[i] * f64::from(weight(i));
+                    n += weight(i);
+                    if let Some(m) = normals.and_then(|m| m[i]) {
+                        normal_sum += m * f64::from(weight(i));
+                    }
+                }
+                if n == 0 {
+                    continue;
+                }
+                out.points_m.push(sum / f64::from(n));
+                out.weights.push(n);
+                if normals.is_some() {
+                    let unit = normal_sum.normalize_or_zero();
+                    out.normals.push((unit != DVec3::ZERO && unit.is_finite()).then_some(unit));
+                }
+            }
+            out
+        })
+        .collect();
+    let mut out = DownsampledWithNormals::default();
+    for part in parts {
+        out.points_m.extend(part.points_m);
+        out.weights.extend(part.weights);
+        out.normals.extend(part.normals);
+    }
+    Some(out)
+}
 
 /// Per-voxel centroids (and mean normals, when given) in key order.
 fn centroids_by_key<K: Ord + Copy + Send + std::hash::Hash>(

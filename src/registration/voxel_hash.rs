@@ -7,6 +7,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use crate::geometry::key_packing::{sorted_packed, KeyPacking};
 use crate::geometry::voxel_hash_layout::{cell_runs, floor_i64, free_slot, table_capacity, Neighbour, NO_NEIGHBOUR};
 use crate::{Error, Result};
 
@@ -57,11 +58,22 @@ impl VoxelHashGrid {
                 target_m[i]
             )));
         }
-        let mut keyed: Vec<([i32; 3], u32)> =
-            target_m.par_iter().enumerate().map(|(i, &p)| (cell_of(p, radius_m), i as u32)).collect();
-        // (key, index) pairs are unique, so the parallel unstable sort has one possible result.
-        keyed.par_sort_unstable();
-        let sorted = keyed.iter().map(|&(_, i)| (target_m[i as usize], i)).collect();
+        // (key, index) pairs are unique, so the parallel unstable sort has one possible result;
+        // packed into one u64 when they fit (a cheaper sort than through the tuples).
+        let cells_of: Vec<[i64; 3]> = target_m.par_iter().map(|&p| cell_of(p, radius_m).map(i64::from)).collect();
+        let keyed: Vec<([i32; 3], u32)> = match KeyPacking::of_keys(&cells_of) {
+            Some(packing) => sorted_packed(&packing, cells_of.par_iter().copied())
+                .par_iter()
+                .map(|&v| (packing.key(v).map(|c| c as i32), packing.index(v) as u32))
+                .collect(),
+            None => {
+                let mut keyed: Vec<([i32; 3], u32)> =
+                    cells_of.par_iter().enumerate().map(|(i, k)| (k.map(|c| c as i32), i as u32)).collect();
+                keyed.par_sort_unstable();
+                keyed
+            }
+        };
+        let sorted = keyed.par_iter().map(|&(_, i)| (target_m[i as usize], i)).collect();
         let cells = cell_runs(&keyed);
         let mask = (table_capacity(cells.len()) - 1) as u32;
         let mut slots = vec![Slot::default(); mask as usize + 1];
