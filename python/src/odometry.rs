@@ -1,5 +1,5 @@
-//! `odometry(input, out, ...)`: LiDAR(-inertial) odometry of a KITTI-style sequence, as
-//! `georay odometry` does (the same library run, the same outputs in `out`).
+//! `odometry(input, out, ...)`: LiDAR(-inertial) odometry of a KITTI-style sequence or a project
+//! file's LiDAR, as `georay odometry` does (the same library run, the same outputs in `out`).
 
 use std::path::PathBuf;
 
@@ -9,8 +9,9 @@ use pyo3::prelude::*;
 use crate::errors::{raise, IntoPy};
 use crate::trajectory::Trajectory;
 
-/// Runs odometry over the KITTI-style sequence folder `input` (velodyne/NNNNNN.bin, times.txt,
-/// optional .time files, sequence.json and imu.csv) and writes trajectory.kitti.txt,
+/// Runs odometry over `input`: a KITTI-style sequence folder (velodyne/NNNNNN.bin, times.txt,
+/// optional .time files, sequence.json and imu.csv) or a project file (its LiDAR's scans; `lidar`
+/// names one where it has several), and writes trajectory.kitti.txt,
 /// trajectory.tum, map.laz and scans.jsonl into `out`, as `georay odometry` does. `imu`: an IMU
 /// CSV (default: the sequence's imu.csv when there is one); `lidar_only` ignores the IMU;
 /// `deskew=False` skips motion compensation. Returns `(summary, trajectory)`: a `georay.Result`
@@ -19,7 +20,7 @@ use crate::trajectory::Trajectory;
 /// when no scan after the first was registered (the CLI's exit 4; the outputs are written).
 #[pyfunction]
 #[pyo3(signature = (
-    input, out, *, imu = None, lidar_only = false, deskew = true, voxel_m = 0.5, map_voxel_m = 1.0,
+    input, out, *, lidar = None, imu = None, lidar_only = false, deskew = true, voxel_m = 0.5, map_voxel_m = 1.0,
     min_range_m = 2.0, max_range_m = 100.0, output_voxel_m = 0.2, scans = None
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -27,6 +28,7 @@ pub fn odometry(
     py: Python<'_>,
     input: PathBuf,
     out: PathBuf,
+    lidar: Option<String>,
     imu: Option<PathBuf>,
     lidar_only: bool,
     deskew: bool,
@@ -59,12 +61,14 @@ pub fn odometry(
         (false, None) => ImuSource::Sequence,
     };
     let options = OdometryRunOptions { config, imu, output_voxel_m, scans };
-    let (summary, trajectory) = py
+    let (mut summary, trajectory) = py
         .detach(|| -> georay::Result<_> {
-            let seq = KittiSequence::open(&input)?;
+            let seq = KittiSequence::open_input(&input, lidar.as_deref())?;
             run_odometry(&seq, &out, &options, &mut |_| {})
         })
         .py_err()?;
+    // The path given (a project file or a folder), as the CLI reports it.
+    summary.input = input;
     if summary.nothing_registered() {
         return Err(raise(
             "DegenerateError",

@@ -56,3 +56,15 @@ def test_odometry_bad_arguments_raise(sequence, tmp_path):
         georay.odometry(sequence, tmp_path / "out", imu=sequence / "imu.csv", lidar_only=True)
     with pytest.raises(georay.InvalidInputError):
         georay.odometry(sequence, tmp_path / "out", voxel_m=float("nan"))
+
+
+def test_odometry_reads_the_project_file_as_the_cli_does(sequence, tmp_path):
+    project = sequence / "project.toml"
+    summary, _ = georay.odometry(project, tmp_path / "py", scans=10)
+    assert summary["input"] == str(project) and summary["scans"] == 10
+    cli = subprocess.run([georay_bin(), "odometry", str(project), "--out", str(tmp_path / "cli"), "--scans", "10",
+                          "--json"], check=True, capture_output=True, text=True)
+    assert '"input": "%s"' % project in cli.stdout
+    assert (tmp_path / "cli" / "trajectory.kitti.txt").read_text() == (tmp_path / "py" / "trajectory.kitti.txt").read_text()
+    with pytest.raises(georay.Error):
+        georay.odometry(project, tmp_path / "bad", lidar="no_such_lidar")

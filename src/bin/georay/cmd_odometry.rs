@@ -83,7 +83,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = OdometryRunOptions { config, imu, output_voxel_m: args.output_voxel_m, scans: args.scans };
     let bar = crate::progress::bar(!args.json);
     bar.set_length(args.scans.map_or(seq.times_s.len(), |n| n.min(seq.times_s.len())) as u64);
-    let (summary, _) = run_odometry(&seq, &args.out, &options, &mut |_| bar.inc(1))?;
+    let (mut summary, _) = run_odometry(&seq, &args.out, &options, &mut |_| bar.inc(1))?;
+    // The path given (a project file or a sequence folder), not the folder the scans were found in.
+    summary.input = args.input.clone();
     bar.finish_and_clear();
     if args.json {
         crate::emit(&serde_json::to_string_pretty(&summary)?)?;
