@@ -20,7 +20,7 @@ pub use super::colorize_options::{check_options, ColorizeOptions};
 pub use super::colorize_summary::ColorizeSummary;
 
 use super::colorize_bins::{bin_ranges, bin_slices};
-use super::colorize_blend::{rgb_u16_of, ColorPolicy, NearestViews, Observation, PointColor, UNCOLORED_IMAGE_ID};
+use super::colorize_blend::{ColorPolicy, NearestViews, Observation, PointColor};
 use super::colorize_diagnosis::{diagnose, PointExtent, DIAGNOSE_BELOW_COLORED_FRACTION};
 use super::colorize_exposure::{usable_luma, Exposure, ExposurePairs, LumaObservation, SAMPLE_EVERY_POINTS};
 use super::colorize_images::ImageCache;
@@ -32,14 +32,12 @@ use super::depth_map::{depth_growth_per_px, ImageView};
 use super::image_catalog::ImageCatalog;
 use super::visibility::{sample_view, splat_view_depth, DeviceImages, SamplingBackend, SamplingPipelines};
 use crate::gpu::{GpuContext, ResolvedBackend};
-use crate::io::{
-    with_read_ahead, with_write_behind, ExtraField, ExtraValues, LasWriter, PointChunk, READ_AHEAD_CHUNKS,
-    WRITE_BEHIND_CHUNKS,
-};
+use crate::io::{with_read_ahead, with_write_behind, LasWriter, PointChunk, READ_AHEAD_CHUNKS, WRITE_BEHIND_CHUNKS};
 use crate::kernels::visibility_sample::STATUS_VISIBLE;
 use crate::project::Project;
 use crate::{Error, Result};
 
+use super::colorize_output::colored_chunk;
 pub use super::colorize_output::{colorize_write_options, IMAGE_ID_FIELD, VIEW_COUNT_FIELD};
 
 /// Colorize `input` (LAS/LAZ or any point format georay reads) with `project`'s images into
@@ -232,7 +230,7 @@ struct Run<'a> {
 
 impl Run<'_> {
     /// Colour `cur`, which is `context[at]`; the rest of `context` is occluder context.
-    fn color_chunk(&mut self, context: &VecDeque<BufferedChunk>, at: usize, mut cur: PointChunk) -> Result<PointChunk> {
+    fn color_chunk(&mut self, context: &VecDeque<BufferedChunk>, at: usize, cur: PointChunk) -> Result<PointChunk> {
         self.summary.chunks += 1;
         let Some(buffered) = context.get(at) else {
             return Err(Error::InvalidInput(format!("chunk {at} is not buffered")));
@@ -378,28 +376,8 @@ impl Run<'_> {
             pairs.add(lumas);
             pairs.close_unused(&candidates);
         }
-        // Scatter back to the chunk's order; uncoloured points keep the input's RGB where it has one.
-        let n = cur.len();
-        let fallback = o.uncolored_rgb.map(|c| u16::from(c) * 257);
-        let mut rgb: Vec<[u16; 3]> = cur.rgb_u16.take().unwrap_or_else(|| vec![fallback; n]);
-        let (mut image_id, mut view_count) = (vec![UNCOLORED_IMAGE_ID; n], vec![0u16; n]);
-        for (j, (&i, c)) in binned.order.iter().zip(&sorted_colors).enumerate() {
-            let i = i as usize;
-            view_count[i] = c.view_count;
-            let chosen = match sorted_views.get(j).and_then(NearestViews::medoid) {
-                Some((id, medoid_rgb)) => Some((id, rgb_u16_of(medoid_rgb))),
-                None => c.is_colored().then(|| (c.image_id, c.rgb_u16())),
-            };
-            if let Some((id, color)) = chosen {
-                (image_id[i], rgb[i]) = (id, color);
-            }
-        }
-        self.summary.points_colored += image_id.iter().filter(|&&id| id != UNCOLORED_IMAGE_ID).count() as u64;
-        let mut out = cur;
-        out.rgb_u16 = Some(rgb);
-        out.extra.retain(|f| f.name != IMAGE_ID_FIELD && f.name != VIEW_COUNT_FIELD);
-        out.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(image_id)));
-        out.extra.push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(view_count)));
+        let (out, colored) = colored_chunk(cur, &binned.order, &sorted_colors, &sorted_views, o.uncolored_rgb);
+        self.summary.points_colored += colored;
         Ok(out)
     }
 }

@@ -37,8 +37,6 @@ pub struct NormalGrid {
     pub t_s: Vec<f64>,
     /// Index of each entry in the chunk's binned order.
     pub binned: Vec<u32>,
-    /// Earliest and latest time held (None: empty).
-    pub span_s: Option<(f64, f64)>,
 }
 
 impl NormalGrid {
@@ -58,12 +56,8 @@ impl NormalGrid {
         let y_m = column(&|j| positions_m[j].y);
         let z_m = column(&|j| positions_m[j].z);
         let t_s = column(&|j| times_s[j]);
-        let span_s = t_s.iter().fold(None, |acc: Option<(f64, f64)>, &t| match acc {
-            None => Some((t, t)),
-            Some((lo, hi)) => Some((lo.min(t), hi.max(t))),
-        });
         let (cells, binned) = keyed.into_iter().unzip();
-        Self { cells, x_m, y_m, z_m, t_s, binned, span_s }
+        Self { cells, x_m, y_m, z_m, t_s, binned }
     }
 
     pub fn len(&self) -> usize {

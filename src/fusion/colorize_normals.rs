@@ -42,7 +42,7 @@ impl ScannerPath<'_> {
 pub fn chunk_normals(context: &[&BufferedChunk], at: usize, scanner: &ScannerPath<'_>) -> Vec<DVec3> {
     let Some(cur) = context.get(at) else { return Vec::new() };
     let n = cur.binned.positions_m.len();
-    let (Some(_), Some((lo, hi))) = (cur.times_s.as_deref(), cur.span_s) else { return vec![DVec3::ZERO; n] };
+    let (Some(times), Some((lo, hi))) = (cur.times_s.as_deref(), cur.span_s) else { return vec![DVec3::ZERO; n] };
     let grids: Vec<&NormalGrid> = context
         .iter()
         .filter(|c| c.span_s.is_some_and(|(clo, chi)| clo <= hi + NORMAL_WINDOW_S && chi >= lo - NORMAL_WINDOW_S))
@@ -50,7 +50,7 @@ pub fn chunk_normals(context: &[&BufferedChunk], at: usize, scanner: &ScannerPat
         .collect();
     let Some(queries) = cur.normal_grid() else { return vec![DVec3::ZERO; n] };
     let found = map_neighbour_moments(queries, &grids, &|j, m| {
-        let (p, t) = (cur.binned.positions_m[j as usize], queries_time(cur, j));
+        let (p, t) = (cur.binned.positions_m[j as usize], times[j as usize]);
         (j, normal_from_moments(m, p, t, scanner))
     });
     let mut normals = vec![DVec3::ZERO; n];
@@ -58,10 +58,6 @@ pub fn chunk_normals(context: &[&BufferedChunk], at: usize, scanner: &ScannerPat
         normals[j as usize] = normal;
     }
     normals
-}
-
-fn queries_time(chunk: &BufferedChunk, j: u32) -> f64 {
-    chunk.times_s.as_deref().map_or(f64::NAN, |t| t[j as usize])
 }
 
 /// The oriented PCA normal at `p` (time `t`) from its neighbourhood's integer moments `m` (zero:

@@ -8,8 +8,7 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::colorize_normal_grid::NormalGrid;
-use super::colorize_normal_grid::NORMAL_WINDOW_S;
+use super::colorize_normal_grid::{NormalGrid, NORMAL_WINDOW_S};
 use super::depth_map::{BinnedPoints, ImageView};
 use super::point_bins::PointBin;
 use super::visibility::ViewDepth;

@@ -1,7 +1,8 @@
 //! The LAS/LAZ output of colorization: its extra-bytes fields and write options, shared by
 //! `georay colorize` and the shard merge so both write the same header bytes.
 
-use crate::io::{ExtraFieldSpec, ExtraType, LasInfo, LasWriteOptions};
+use super::colorize_blend::{rgb_u16_of, NearestViews, PointColor, UNCOLORED_IMAGE_ID};
+use crate::io::{ExtraField, ExtraFieldSpec, ExtraType, ExtraValues, LasInfo, LasWriteOptions, PointChunk};
 
 /// Name of the per-point extra-bytes field holding the chosen image id (u32::MAX = uncoloured).
 pub const IMAGE_ID_FIELD: &str = "image_id";
@@ -36,4 +37,38 @@ pub fn colorize_write_options(info: Option<&LasInfo>) -> LasWriteOptions {
         ],
         ..LasWriteOptions::default()
     }
+}
+
+/// `cur` with its colours, image ids and view counts: `colors` (and `views`, empty unless the
+/// policy is the medoid) are in binned order, `order[j]` being the chunk index of entry j.
+/// Uncoloured points keep the input's RGB where it has one, else `uncolored_rgb`. Also returns
+/// how many points were coloured.
+pub(super) fn colored_chunk(
+    mut cur: PointChunk,
+    order: &[u32],
+    colors: &[PointColor],
+    views: &[NearestViews],
+    uncolored_rgb: [u8; 3],
+) -> (PointChunk, u64) {
+    let n = cur.len();
+    let fallback = uncolored_rgb.map(|c| u16::from(c) * 257);
+    let mut rgb: Vec<[u16; 3]> = cur.rgb_u16.take().unwrap_or_else(|| vec![fallback; n]);
+    let (mut image_id, mut view_count) = (vec![UNCOLORED_IMAGE_ID; n], vec![0u16; n]);
+    for (j, (&i, c)) in order.iter().zip(colors).enumerate() {
+        let i = i as usize;
+        view_count[i] = c.view_count;
+        let chosen = match views.get(j).and_then(NearestViews::medoid) {
+            Some((id, medoid_rgb)) => Some((id, rgb_u16_of(medoid_rgb))),
+            None => c.is_colored().then(|| (c.image_id, c.rgb_u16())),
+        };
+        if let Some((id, color)) = chosen {
+            (image_id[i], rgb[i]) = (id, color);
+        }
+    }
+    let colored = image_id.iter().filter(|&&id| id != UNCOLORED_IMAGE_ID).count() as u64;
+    cur.rgb_u16 = Some(rgb);
+    cur.extra.retain(|f| f.name != IMAGE_ID_FIELD && f.name != VIEW_COUNT_FIELD);
+    cur.extra.push(ExtraField::new(IMAGE_ID_FIELD, ExtraValues::U32(image_id)));
+    cur.extra.push(ExtraField::new(VIEW_COUNT_FIELD, ExtraValues::U16(view_count)));
+    (cur, colored)
 }

@@ -79,7 +79,7 @@ pub(crate) fn merge_in_key_order<'a>(cells: impl Iterator<Item = &'a [FineCell]>
     };
     FinestTarget {
         points_m: order.par_iter().map(|&i| all[i].centroid_m).collect(),
-        counts: order.par_iter().map(|&i| all[i].count).collect(),
+        weights: order.par_iter().map(|&i| all[i].count).collect(),
         normals: order.par_iter().map(|&i| all[i].normal).collect(),
     }
 }
@@ -112,7 +112,7 @@ mod tests {
                 .collect();
             let (a, b) = cells.split_at(2);
             let t = merge_in_key_order([a, b].into_iter());
-            assert_eq!(t.counts, (1..=all.len() as u32).collect::<Vec<_>>(), "far keys: {}", !extra.is_empty());
+            assert_eq!(t.weights, (1..=all.len() as u32).collect::<Vec<_>>(), "far keys: {}", !extra.is_empty());
             assert_eq!(t.points_m[1], DVec3::splat(1.0));
         }
     }

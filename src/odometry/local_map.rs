@@ -385,7 +385,7 @@ mod tests {
             let whole = crate::registration::voxel_downsample_with_normals(&points, None, &normals, 0.5).unwrap();
             let kept = map.fine_target().expect("0.5 m nests in 1 m");
             assert_eq!(kept.points_m, whole.points_m, "batch {k}");
-            assert_eq!(kept.counts, whole.weights, "batch {k}");
+            assert_eq!(kept.weights, whole.weights, "batch {k}");
             assert_eq!(kept.normals, whole.normals, "batch {k}");
             assert!(kept.normals.iter().filter(|n| n.is_some()).count() > kept.normals.len() / 2);
         }

@@ -8,7 +8,7 @@ use super::multiscale_config::{MultiScaleConfig, Registration};
 use super::normals::estimate_normals;
 use super::outliers::{remove_outliers_with_normals, statistical_inliers};
 use super::stages::{register_from_finest, seconds_since, FineCloud};
-use super::voxel::{voxel_downsample_weighted, voxel_downsample_with_normals};
+use super::voxel::{voxel_downsample_weighted, voxel_downsample_with_normals, DownsampledWithNormals};
 use super::IcpMethod;
 use crate::geometry::Pose;
 use crate::gpu::ResolvedBackend;
@@ -106,14 +106,10 @@ pub fn register_with_target_normals(
 }
 
 /// A finest-stage target a caller keeps between registrations (odometry's local map): the target
-/// downsampled to the finest voxel edge, each point's raw point count (the coarser stages' weights)
-/// and its normal (`None` = unusable), in voxel key order as the finest downsampling would give.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FinestTarget {
-    pub points_m: Vec<DVec3>,
-    pub counts: Vec<u32>,
-    pub normals: Vec<Option<DVec3>>,
-}
+/// downsampled to the finest voxel edge, each point's raw point count (`weights`: the coarser
+/// stages' weights) and its normal (`None` = unusable), in voxel key order as the finest
+/// downsampling would give.
+pub type FinestTarget = DownsampledWithNormals;
 
 /// [`register_with_target_normals`] from the target's finest stage as the caller keeps it: the same
 /// stages and result as that function gives on the raw target whose finest downsampling is
@@ -132,10 +128,10 @@ pub fn register_onto_finest_target(
             source_m.len()
         )));
     }
-    if target.counts.len() != n || target.normals.len() != n {
+    if target.weights.len() != n || target.normals.len() != n {
         return Err(Error::InvalidInput(format!(
             "a finest target of {n} points with {} counts and {} normals",
-            target.counts.len(),
+            target.weights.len(),
             target.normals.len()
         )));
     }
@@ -144,7 +140,7 @@ pub fn register_onto_finest_target(
     let mut clock = started;
     let finest_voxel_m = config.voxel_m * config.scales.iter().copied().fold(f64::INFINITY, f64::min);
     let fine_source = finest_source(source_m, finest_voxel_m, config)?;
-    let fine_target = FineCloud { points_m: target.points_m, counts: target.counts, normals: Some(target.normals) };
+    let fine_target = FineCloud { points_m: target.points_m, counts: target.weights, normals: Some(target.normals) };
     let finest_s = seconds_since(&mut clock);
     register_from_finest(fine_source, fine_target, true, target_from_source_init, config, backend, started, finest_s)
 }
